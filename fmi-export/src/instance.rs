@@ -311,11 +311,11 @@ impl<M: Model> Instance<M> {
             "logEvents",
             &format!("initialised at t = {}", self.time),
         );
-        if warnings.is_empty() {
-            Status::Ok
-        } else {
-            Status::Warning
-        }
+        // fmi2OK even with warnings: they are in the log at status fmi2Warning. Several
+        // importers (OMSimulator) treat any other status from this call as a failure, and
+        // the standard lets a warning go to the logger with fmi2OK. A model that wants the
+        // warning to stop the run refuses in `validate` instead.
+        Status::Ok
     }
 
     pub fn terminate(&mut self) -> Status {

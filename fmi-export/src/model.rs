@@ -118,8 +118,10 @@ pub trait Model: Clone + Send + 'static {
     /// from these inputs), so a model may commit them instead of recomputing.
     fn do_step(&mut self, values: &mut Values, t: f64, h: f64) -> Result<(), String>;
 
-    /// Warnings to log (category `logStatusWarning`) when initialisation
-    /// succeeds, e.g. gains outside a stability certificate.
+    /// Warnings to log (status fmi2Warning, category `logStatusWarning`) when
+    /// initialisation succeeds, e.g. gains outside a stability certificate.
+    /// fmi2ExitInitializationMode still returns fmi2OK: a warning does not fail
+    /// the call (a model that must refuse does so in [`Model::validate`]).
     fn warnings(&self, _values: &Values) -> Vec<String> {
         Vec::new()
     }

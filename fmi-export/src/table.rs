@@ -86,6 +86,11 @@ impl VarDef {
         VarDef::new(name, VarType::Enumeration(type_name), Causality::Parameter).start(start as f64)
     }
 
+    /// A Boolean parameter (fixed, initial exact) with its start value.
+    pub fn boolean_parameter(name: impl Into<String>, start: bool) -> Self {
+        VarDef::new(name, VarType::Boolean, Causality::Parameter).start(f64::from(u8::from(start)))
+    }
+
     pub fn start(mut self, start: f64) -> Self {
         self.start = Some(start);
         self

@@ -32,6 +32,7 @@ pub struct Vars {
     pub k3: [usize; 3],
     pub k_i: [usize; 3],
     pub k_rho: [usize; 3],
+    pub strict_certificate: usize,
 }
 
 struct Description {
@@ -178,6 +179,11 @@ fn build_description() -> Description {
         "N.m/s",
         "Gain of the sign term (diagonal of K_rho; 0 gives PID)",
     );
+    let strict_certificate = t.add(VarDef::boolean_parameter("strict_certificate", false).describe(
+        "false: gains that violate Proposition 1's certificate are logged as warnings (status fmi2Warning, \
+         category logStatusWarning) and the run goes on; true: fmi2ExitInitializationMode refuses them with \
+         fmi2Error, naming the violated conditions",
+    ));
     for i in 0..3 {
         let inputs = [q[i], qdot[i], q_d[i], qdot_d[i]];
         t.output_depends(e[i], &[q[i], q_d[i]]);
@@ -264,6 +270,7 @@ fn build_description() -> Description {
             k3,
             k_i,
             k_rho,
+            strict_certificate,
         },
     }
 }
@@ -305,11 +312,25 @@ fn default_plant_bounds() -> &'static rise_certificate::PlantBounds {
     })
 }
 
-/// Proposition 1's conditions for these gains and reference against the default plant and
+/// Warnings for Proposition 1's conditions for these gains and reference against the default plant and
 /// disturbance (the controller cannot know the plant it is connected to): one message per
 /// violated condition, naming it and its margin. Empty when the certificate holds, or for
 /// the sliding-mode law, which Proposition 1 does not cover.
 pub fn certificate_warnings(v: &Values) -> Vec<String> {
+    certificate_violations(v)
+        .into_iter()
+        .map(|m| {
+            format!(
+                "{m}. The simulation runs, without the paper's guarantee of global asymptotic tracking \
+                 (parameter strict_certificate = true refuses such gains)."
+            )
+        })
+        .collect()
+}
+
+/// Proposition 1's violated conditions for these gains, one message each (condition,
+/// both sides, margin), as [`certificate_warnings`] and `strict_certificate` report them.
+pub fn certificate_violations(v: &Values) -> Vec<String> {
     let w = vars();
     if Law::from_item(v.int(w.law)) == Some(Law::SlidingMode) {
         return Vec::new();
@@ -343,8 +364,7 @@ pub fn certificate_warnings(v: &Values) -> Vec<String> {
         .map(|c| {
             format!(
                 "Stability certificate (Proposition 1; default plant of Table I, k_g1 = {:.4}, k_g2 = {:.4} over the whole torus; {what}): \
-                 condition ({}) {} is violated: lhs = {:.6}, rhs = {:.6}, margin = {:.6}. \
-                 The simulation runs, without the paper's guarantee of global asymptotic tracking.",
+                 condition ({}) {} is violated: lhs = {:.6}, rhs = {:.6}, margin = {:.6}",
                 scalars.k_g1, scalars.k_g2, c.id, c.text, c.lhs, c.rhs, c.margin
             )
         })
@@ -423,6 +443,17 @@ impl Model for RiseController {
                 if !v.get(vr).is_finite() {
                     return Err(format!("{name}[{}] = {} is not finite", i + 1, v.get(vr)));
                 }
+            }
+        }
+        if v.get(w.strict_certificate) != 0.0 {
+            let violated = certificate_violations(v);
+            if !violated.is_empty() {
+                return Err(format!(
+                    "strict_certificate = true and the gains violate Proposition 1 ({} condition{}): {}",
+                    violated.len(),
+                    if violated.len() == 1 { "" } else { "s" },
+                    violated.join(" | ")
+                ));
             }
         }
         Ok(())

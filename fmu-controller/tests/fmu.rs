@@ -53,8 +53,9 @@ fn backward_euler_through_the_fmu_with_varying_steps() {
     let mut c = Instance::<RiseController>::new("c", Box::new(Log::default()), false);
     c.set_integer(&[w.reference as u32], &[1]); // zero
     c.enter_initialization_mode();
-    // fmi2Warning: the paper's gains violate the global stability certificate (tests/warning.rs).
-    assert_eq!(c.exit_initialization_mode(), Status::Warning);
+    // fmi2OK, although the paper's gains violate the global stability certificate: the
+    // violations are logged at status fmi2Warning (tests/warning.rs).
+    assert_eq!(c.exit_initialization_mode(), Status::Ok);
     let (alpha, k1, k2, k3, ki, krho) = (10.0, 10.0, 10.0, 25.0, 30.0, 120.0);
     let mut z = 0.0;
     let mut h_prev = 0.0;
@@ -101,8 +102,8 @@ fn gains_are_checked_and_tunable() {
     assert_eq!(c.exit_initialization_mode(), Status::Error);
     assert!(log.0.lock().unwrap().last().unwrap().contains("alpha"));
     c.set_real(&[w.alpha as u32], &[10.0]);
-    // Accepted; fmi2Warning because these gains violate the global certificate (warning.rs).
-    assert_eq!(c.exit_initialization_mode(), Status::Warning);
+    // Accepted with fmi2OK; the global certificate's violations are only logged (warning.rs).
+    assert_eq!(c.exit_initialization_mode(), Status::Ok);
     // Tunable between steps, and a bad value is refused without effect.
     assert_eq!(c.set_real(&[w.k1[0] as u32], &[20.0]), Status::Ok);
     assert_eq!(c.set_real(&[w.k1[0] as u32], &[-20.0]), Status::Error);

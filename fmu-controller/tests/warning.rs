@@ -1,5 +1,6 @@
 //! The controller FMU logs the stability certificate's violated conditions at
-//! fmi2ExitInitializationMode (category logStatusWarning, status fmi2Warning) and still runs.
+//! fmi2ExitInitializationMode (category logStatusWarning, status fmi2Warning), returns
+//! fmi2OK and still runs; with `strict_certificate = true` it refuses them with fmi2Error.
 
 use fmi_export::Model;
 use fmi_export::{Instance, LogSink, Status};
@@ -41,7 +42,8 @@ fn a_gain_set_violating_42_is_named_in_the_log_and_the_fmu_still_runs() {
     );
     c.enter_initialization_mode();
     let t = Instant::now();
-    assert_eq!(c.exit_initialization_mode(), Status::Warning);
+    // fmi2OK: OMSimulator, among others, fails on any other status from this call.
+    assert_eq!(c.exit_initialization_mode(), Status::Ok);
     eprintln!(
         "first fmi2ExitInitializationMode with the certificate: {:?}",
         t.elapsed()
@@ -108,4 +110,103 @@ fn the_papers_gains_fail_the_global_certificate_on_45_and_44() {
     assert!(w.iter().any(|m| m.contains("condition (45)")), "{w:?}");
     assert!(w.iter().any(|m| m.contains("condition (44)")), "{w:?}");
     assert!(w.iter().all(|m| m.contains("tracking")), "{w:?}");
+}
+
+/// The statuses and categories the log holds.
+fn statuses(log: &Log) -> Vec<(Status, String)> {
+    log.0
+        .lock()
+        .unwrap()
+        .iter()
+        .map(|(s, c, _)| (*s, c.clone()))
+        .collect()
+}
+
+#[test]
+fn the_default_controller_initialises_with_fmi2ok_and_logs_warnings() {
+    let log = Log::default();
+    let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
+    c.enter_initialization_mode();
+    assert_eq!(c.exit_initialization_mode(), Status::Ok);
+    let warnings = warnings_of(&log);
+    assert!(
+        warnings.iter().any(|m| m.contains("condition (45)")),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings.iter().all(|m| m.contains("strict_certificate")),
+        "each warning says how to make it an error: {warnings:?}"
+    );
+    // Nothing at status fmi2Error or in category logStatusError.
+    assert!(
+        statuses(&log)
+            .iter()
+            .all(|(s, c)| *s != Status::Error && c != "logStatusError"),
+        "{:?}",
+        statuses(&log)
+    );
+    assert_eq!(c.do_step(0.0, 1e-3), Status::Ok);
+}
+
+#[test]
+fn strict_certificate_refuses_the_papers_gains_naming_the_conditions() {
+    let w = vars();
+    let log = Log::default();
+    let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
+    assert_eq!(
+        c.set_boolean(&[w.strict_certificate as u32], &[1]),
+        Status::Ok
+    );
+    c.enter_initialization_mode();
+    assert_eq!(c.exit_initialization_mode(), Status::Error);
+    let last = log.0.lock().unwrap().last().cloned().unwrap();
+    assert_eq!(last.0, Status::Error);
+    assert!(last.2.contains("strict_certificate"), "{}", last.2);
+    assert!(
+        last.2.contains("condition (45)") && last.2.contains("condition (44)"),
+        "{}",
+        last.2
+    );
+    // Still in Initialization Mode: the master may correct and retry, here by turning
+    // strictness off again.
+    assert_eq!(
+        c.set_boolean(&[w.strict_certificate as u32], &[0]),
+        Status::Ok
+    );
+    assert_eq!(c.exit_initialization_mode(), Status::Ok);
+}
+
+#[test]
+fn strict_certificate_accepts_certified_gains() {
+    let problem = rise_certificate::Problem {
+        reference: rise_certificate::Reference::Zero,
+        ..Default::default()
+    };
+    let cert = rise_certificate::Certificate::new(&problem);
+    let req = rise_certificate::tune::TuneRequest {
+        alpha: 10.0,
+        k1: None,
+        k3: None,
+        margin: 0.1,
+    };
+    let g = rise_certificate::tune::tune(&req, &cert.scalars)
+        .unwrap()
+        .gains;
+    let w = vars();
+    let log = Log::default();
+    let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
+    c.set_integer(&[w.reference as u32], &[1]);
+    c.set_boolean(&[w.strict_certificate as u32], &[1]);
+    c.set_real(&[w.alpha as u32], &[g.alpha]);
+    for (vrs, x) in [
+        (w.k1, g.k1),
+        (w.k2, g.k2),
+        (w.k3, g.k3),
+        (w.k_i, g.k_i),
+        (w.k_rho, g.k_rho),
+    ] {
+        c.set_real(&vrs.map(|v| v as u32), &x);
+    }
+    c.enter_initialization_mode();
+    assert_eq!(c.exit_initialization_mode(), Status::Ok, "{:?}", log.0);
 }
