@@ -156,8 +156,15 @@ fn connectors(md: &ModelDescription, used: &[&str]) -> Result<String, String> {
     Ok(s)
 }
 
+/// OMSimulator's annotation namespace. OMSimulator 3.0 takes a system's type only from an
+/// `org.openmodelica` annotation on `ssd:System` (it refuses a system without one: "[NewSystem]
+/// internal error") and warns about a `ssd:DefaultExperiment` without its own; SSP 1.0 allows
+/// any tool's annotations there and every other tool ignores them (design §6).
+const OMS_NS: &str = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+
 /// ClosedLoop.ssp: SSP 1.0, the two FMUs as components `plant` and
-/// `controller`; plant q, qdot → controller q, qdot; controller u → plant u.
+/// `controller`; plant q, qdot → controller q, qdot; controller u → plant u; OMSimulator's
+/// fixed-step master annotation (step 1 ms) on the system and the experiment.
 fn write_ssp(
     out: &Path,
     (plant, plant_fmu): (&ModelDescription, &Path),
@@ -216,8 +223,25 @@ fn write_ssp(
     </ssd:Elements>
     <ssd:Connections>
 {connections}    </ssd:Connections>
+    <ssd:Annotations>
+      <ssc:Annotation type="org.openmodelica">
+        <oms:Annotations xmlns:oms="{OMS_NS}">
+          <oms:SimulationInformation>
+            <oms:FixedStepMaster description="oms-ma" stepSize="0.001" relativeTolerance="0.0001"/>
+          </oms:SimulationInformation>
+        </oms:Annotations>
+      </ssc:Annotation>
+    </ssd:Annotations>
   </ssd:System>
-  <ssd:DefaultExperiment startTime="0" stopTime="20"/>
+  <ssd:DefaultExperiment startTime="0" stopTime="20">
+    <ssd:Annotations>
+      <ssc:Annotation type="org.openmodelica">
+        <oms:Annotations xmlns:oms="{OMS_NS}">
+          <oms:SimulationInformation resultFile="ClosedLoop_res.mat" loggingInterval="0" bufferSize="10" signalFilter=".*"/>
+        </oms:Annotations>
+      </ssc:Annotation>
+    </ssd:Annotations>
+  </ssd:DefaultExperiment>
 </ssd:SystemStructureDescription>
 "#,
         plant_connectors = connectors(
