@@ -129,6 +129,11 @@ enum Command {
         /// Instantiate the FMUs with loggingOn = true (their debug messages on stderr).
         #[arg(long)]
         fmu_logging: bool,
+        /// Do not print the FMUs' warnings (messages at status fmi2Warning, e.g. the
+        /// controller's "no stability guarantee for these gains"), which are printed on
+        /// stderr by default, one line each.
+        #[arg(long)]
+        no_fmu_warnings: bool,
         /// No progress bar and no summary line.
         #[arg(long, short)]
         quiet: bool,
@@ -266,6 +271,7 @@ fn main() -> ExitCode {
             columns,
             log_fmi_calls,
             fmu_logging,
+            no_fmu_warnings,
             quiet,
         } => simulate(SimulateArgs {
             system,
@@ -280,6 +286,7 @@ fn main() -> ExitCode {
             columns,
             log_fmi_calls,
             fmu_logging,
+            no_fmu_warnings,
             quiet,
         }),
         Command::Info { file } => info(&file).map_err(Failure::from),
@@ -352,6 +359,7 @@ struct SimulateArgs {
     columns: Option<Vec<String>>,
     log_fmi_calls: bool,
     fmu_logging: bool,
+    no_fmu_warnings: bool,
     quiet: bool,
 }
 
@@ -365,6 +373,12 @@ struct Counting<S> {
 impl<S: RowSink> RowSink for Counting<S> {
     fn row(&mut self, values: &[f64]) -> std::io::Result<()> {
         self.inner.row(values)?;
+        self.rows += 1;
+        self.last_time = values.first().copied();
+        Ok(())
+    }
+    fn row_with_strings(&mut self, values: &[f64], strings: &[String]) -> std::io::Result<()> {
+        self.inner.row_with_strings(values, strings)?;
         self.rows += 1;
         self.last_time = values.first().copied();
         Ok(())
@@ -407,7 +421,7 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
         },
         log_fmi_calls: a.log_fmi_calls,
         fmu_logging: a.fmu_logging,
-        log_sink: rise_cosim::fmi2::stderr_sink(),
+        log_sink: fmu_log_sink(a.fmu_logging, !a.no_fmu_warnings),
     };
     let master = Master::new(&system, &columns, &options)?;
     if let Some(cycle) = master.algebraic_loop() {
@@ -419,7 +433,8 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
     let output = a
         .output
         .unwrap_or_else(|| default_output(&a.system, a.scenario.as_deref()));
-    let writer = CsvWriter::create(&output, master.columns())?;
+    let writer =
+        CsvWriter::create_with_strings(&output, master.columns(), master.string_columns())?;
     let mut sink = Counting {
         inner: writer,
         rows: 0,
@@ -433,14 +448,29 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
     bar.clear();
     match result {
         Ok(report) => {
+            if let Some(end) = &report.ended_by {
+                eprintln!(
+                    "rise-cosim: note: instance `{}` ended the simulation at t = {} \
+                     (fmi2DoStep from t = {} returned fmi2Discard with fmi2Terminated = true); \
+                     the run stops there, before the stop time {}",
+                    end.instance,
+                    end.time,
+                    end.step_start,
+                    experiment.stop_time()
+                );
+            }
             if !a.quiet {
+                let last = report
+                    .ended_by
+                    .as_ref()
+                    .map_or(experiment.stop_time(), |e| e.time);
                 eprintln!(
                     "rise-cosim: {} steps of {} s from {} to {} s ({}) in {:.3} s; {} rows \
                      written to {}",
                     report.steps,
                     experiment.step_size(),
                     experiment.start_time(),
-                    experiment.stop_time(),
+                    last,
                     options.algorithm,
                     report.elapsed.as_secs_f64(),
                     report.rows,
@@ -465,6 +495,35 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
             Err(f)
         }
     }
+}
+
+/// Where the FMUs' messages go: problems (fmi2Discard, fmi2Error, fmi2Fatal) always;
+/// warnings unless `warnings` is false, as one `rise-cosim: warning:` line each, so that a
+/// run without its guarantee says so without being asked; debug messages (fmi2OK) only
+/// with `debug` (--fmu-logging).
+fn fmu_log_sink(debug: bool, warnings: bool) -> rise_cosim::fmi2::LogSink {
+    use rise_cosim::fmi2::{LogRecord, Status};
+    std::sync::Arc::new(move |r: &LogRecord<'_>| match r.status {
+        Status::Ok | Status::Pending => {
+            if debug {
+                eprintln!("[{}] {}: {}", r.instance_name, r.category, r.message);
+            }
+        }
+        Status::Warning => {
+            if warnings {
+                let line: String = r
+                    .message
+                    .chars()
+                    .map(|c| if c == '\n' || c == '\r' { ' ' } else { c })
+                    .collect();
+                eprintln!("rise-cosim: warning: [{}] {line}", r.instance_name);
+            }
+        }
+        _ => eprintln!(
+            "[{}] {} ({}): {}",
+            r.instance_name, r.category, r.status, r.message
+        ),
+    })
 }
 
 fn default_output(system: &Path, scenario: Option<&str>) -> PathBuf {

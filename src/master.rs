@@ -57,7 +57,22 @@
 //! An FMI call that returns fmi2Discard, fmi2Error or fmi2Fatal stops the run with an
 //! [`Error::Simulation`] carrying the call, the instance, the time and the message the FMU
 //! logged. The rows recorded before it have already been handed to the [`RowSink`], which
-//! is finished (flushed) before the error is returned.
+//! is finished (flushed) before the error is returned. `fmi2Pending` from `fmi2DoStep` (an
+//! asynchronous step, which this master never enables) is a failure too, with that reason.
+//!
+//! # An FMU that ends the simulation
+//!
+//! When `fmi2DoStep` returns fmi2Discard and `fmi2GetBooleanStatus(fmi2Terminated)` is
+//! true, the FMU has ended the simulation itself (FMI 2.0, section 4.2.3; the Reference FMU
+//! `Stair` does so at t = 9 s). The run then ends normally, as in fmpy: the other
+//! components finish the same step, one last row is recorded at the FMU's
+//! `fmi2LastSuccessfulTime` (when it lies within the step; without it no row is added, and
+//! the last row is the communication point the step started from), every instance is
+//! terminated, and [`RunReport::ended_by`] names the instance and the time. That FMU is
+//! in the standard's "stepFailed" state, where inputs may not be set, so the last row has
+//! no exchange: it holds every output after the step and the inputs held over it. The
+//! terminated status is asked only after fmi2Discard, as the standard and fmpy do: asking
+//! after every fmi2OK would cost a call per FMU per step.
 //!
 //! # Cost
 //!
@@ -67,7 +82,8 @@
 //! record groups (one `fmi2GetReal` per component per row, written straight into the row
 //! when its columns are contiguous). The step loop does no allocation (except inside
 //! `fmi2GetBoolean`/`fmi2SetBoolean` wrappers when Boolean variables are connected or
-//! recorded), no string work and no hashing.
+//! recorded, and for the copies of recorded String variables), no string work and no
+//! hashing.
 
 use std::collections::HashMap;
 use std::io;
@@ -77,7 +93,7 @@ use std::time::{Duration, Instant};
 use model_description::{BaseType, Causality};
 
 use crate::error::Error;
-use crate::fmi2::{self, FmiError, Instance, LogSink};
+use crate::fmi2::{self, FmiError, Instance, LogSink, Status, StatusKind};
 use crate::results::RowSink;
 use crate::system::{Binding, System, Value, VarRef};
 
@@ -222,7 +238,7 @@ impl Default for Options {
 }
 
 /// What a finished run did.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RunReport {
     /// Steps taken.
     pub steps: u64,
@@ -230,6 +246,22 @@ pub struct RunReport {
     pub rows: u64,
     /// Wall time of initialisation and stepping.
     pub elapsed: Duration,
+    /// Set when an FMU ended the simulation itself before the stop time.
+    pub ended_by: Option<EndedByFmu>,
+}
+
+/// An FMU ended the simulation itself: `fmi2DoStep` returned `fmi2Discard` and
+/// `fmi2GetBooleanStatus(fmi2Terminated)` said true (FMI 2.0, section 4.2.3), as the
+/// Reference FMU `Stair` does. The run stopped there, normally.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EndedByFmu {
+    /// The instance that ended it.
+    pub instance: String,
+    /// The communication point the step started from.
+    pub step_start: f64,
+    /// The time of the last row: the FMU's `fmi2LastSuccessfulTime` when it reports one
+    /// within the step, else `step_start` (no row is added then).
+    pub time: f64,
 }
 
 /// Values of one base type moved from one component to another at one dependency level.
@@ -260,6 +292,9 @@ struct RecordGroup {
     bool_vrs: Vec<u32>,
     bool_cols: Vec<usize>,
     bool_buf: Vec<bool>,
+    str_vrs: Vec<u32>,
+    /// Indices into the master's `strings` (the String columns in column order).
+    str_slots: Vec<usize>,
 }
 
 /// Which inputs of its own component each connection's start output depends on, and the
@@ -389,6 +424,9 @@ pub struct Master {
     records: Vec<RecordGroup>,
     columns: Vec<String>,
     row: Vec<f64>,
+    /// Indices (into `columns`) of the String columns, and their values in the current row.
+    string_columns: Vec<usize>,
+    strings: Vec<String>,
     algorithm: Algorithm,
     log_calls: bool,
     algebraic_loop: Option<Vec<String>>,
@@ -491,9 +529,12 @@ impl Master {
                 bool_vrs: Vec::new(),
                 bool_cols: Vec::new(),
                 bool_buf: Vec::new(),
+                str_vrs: Vec::new(),
+                str_slots: Vec::new(),
             })
             .collect();
         let mut names = Vec::with_capacity(columns.len());
+        let mut string_columns = Vec::new();
         for (j, &v) in columns.iter().enumerate() {
             let var = system.variable(v);
             let g = &mut records[v.component];
@@ -512,13 +553,9 @@ impl Master {
                     g.bool_cols.push(col);
                 }
                 BaseType::String => {
-                    return Err(Error::Setting {
-                        origin: "columns".to_owned(),
-                        message: format!(
-                            "`{}` is a String and cannot be recorded",
-                            system.variable_name(v)
-                        ),
-                    });
+                    g.str_vrs.push(var.value_reference);
+                    g.str_slots.push(string_columns.len());
+                    string_columns.push(j);
                 }
             }
             names.push(system.variable_name(v));
@@ -530,8 +567,12 @@ impl Master {
             g.int_buf = vec![0; g.int_vrs.len()];
             g.bool_buf = vec![false; g.bool_vrs.len()];
         }
-        records
-            .retain(|g| !(g.real_vrs.is_empty() && g.int_vrs.is_empty() && g.bool_vrs.is_empty()));
+        records.retain(|g| {
+            !(g.real_vrs.is_empty()
+                && g.int_vrs.is_empty()
+                && g.bool_vrs.is_empty()
+                && g.str_vrs.is_empty())
+        });
 
         let mut instances = Vec::with_capacity(system.components().len());
         for c in system.components() {
@@ -556,6 +597,8 @@ impl Master {
             records,
             row: vec![0.0; names.len() + 1],
             columns: names,
+            strings: vec![String::new(); string_columns.len()],
+            string_columns,
             algorithm: options.algorithm,
             log_calls: options.log_fmi_calls,
             algebraic_loop,
@@ -579,6 +622,12 @@ impl Master {
         &self.columns
     }
 
+    /// The indices (into [`Master::columns`]) of the String columns: their values reach
+    /// the sink through [`RowSink::row_with_strings`], and NaN holds their place in the row.
+    pub fn string_columns(&self) -> &[usize] {
+        &self.string_columns
+    }
+
     /// With [`Algorithm::Jacobi`], the variables around an algebraic loop, if the system
     /// has one (Jacobi runs it with a one-step delay).
     pub fn algebraic_loop(&self) -> Option<&[String]> {
@@ -599,12 +648,13 @@ impl Master {
         let mut rows = 0u64;
         let outcome = self.run_inner(experiment, bindings, sink, progress, &mut rows);
         let finished = sink.finish().map_err(|e| self.sink_error(e));
-        outcome?;
+        let (steps, ended_by) = outcome?;
         finished?;
         Ok(RunReport {
-            steps: experiment.steps(),
+            steps,
             rows,
             elapsed: started.elapsed(),
+            ended_by,
         })
     }
 
@@ -623,7 +673,7 @@ impl Master {
         sink: &mut dyn RowSink,
         progress: &mut dyn FnMut(u64, u64),
         rows: &mut u64,
-    ) -> Result<(), Error> {
+    ) -> Result<(u64, Option<EndedByFmu>), Error> {
         if experiment.last_step_is_shorter()
             && let Some(i) = self.variable_steps.iter().position(|ok| !ok)
         {
@@ -672,6 +722,7 @@ impl Master {
         for k in 0..n {
             let t = experiment.time(k);
             let h = experiment.time(k + 1) - t;
+            let mut ended: Option<EndedByFmu> = None;
             for inst in &mut self.instances {
                 if self.log_calls {
                     eprintln!(
@@ -680,7 +731,23 @@ impl Master {
                         inst.name()
                     );
                 }
-                inst.do_step(t, h, true).map_err(sim(Some(t)))?;
+                if let Some(end) = step(inst, t, h).map_err(sim(Some(t)))? {
+                    // The earliest end wins when several FMUs end in the same step.
+                    if ended.as_ref().is_none_or(|e| end.time < e.time) {
+                        ended = Some(end);
+                    }
+                }
+            }
+            if let Some(end) = ended {
+                // The FMU that ended is in "stepFailed": its inputs may not be set, but
+                // its outputs may be read. So no exchange: the last row holds every
+                // output after the step and the inputs held over it.
+                if end.time > t {
+                    self.record(end.time, sink, rows)?;
+                }
+                progress(k + 1, n);
+                self.terminate_all(end.time)?;
+                return Ok((k + 1, Some(end)));
             }
             let t_next = experiment.time(k + 1);
             self.exchange().map_err(sim(Some(t_next)))?;
@@ -690,9 +757,14 @@ impl Master {
             }
         }
         progress(n, n);
+        self.terminate_all(stop)?;
+        Ok((n, None))
+    }
+
+    fn terminate_all(&mut self, time: f64) -> Result<(), Error> {
         for i in 0..self.instances.len() {
             self.log_simple(i, "fmi2Terminate");
-            self.instances[i].terminate().map_err(sim(Some(stop)))?;
+            self.instances[i].terminate().map_err(sim(Some(time)))?;
         }
         Ok(())
     }
@@ -795,13 +867,68 @@ impl Master {
                     self.row[c] = if v { 1.0 } else { 0.0 };
                 }
             }
+            if !g.str_vrs.is_empty() {
+                let values = inst.get_string(&g.str_vrs).map_err(sim(Some(time)))?;
+                for (&slot, v) in g.str_slots.iter().zip(values) {
+                    self.strings[slot] = v;
+                }
+            }
         }
         if self.log_calls {
             eprintln!("[master] record t={time}: {:?}", &self.row[1..]);
         }
-        sink.row(&self.row).map_err(|e| self.sink_error(e))?;
+        let written = if self.string_columns.is_empty() {
+            sink.row(&self.row)
+        } else {
+            for &j in &self.string_columns {
+                self.row[j + 1] = f64::NAN;
+            }
+            sink.row_with_strings(&self.row, &self.strings)
+        };
+        written.map_err(|e| self.sink_error(e))?;
         *rows += 1;
         Ok(())
+    }
+}
+
+/// One `fmi2DoStep`. `Ok(Some(..))` when the FMU ended the simulation itself (fmi2Discard
+/// and fmi2Terminated = true); fmi2Discard without it stays a failure, and fmi2Pending (an
+/// asynchronous step, which this master never asks for) is refused with its reason after
+/// fmi2CancelStep.
+fn step(inst: &mut Instance, t: f64, h: f64) -> Result<Option<EndedByFmu>, FmiError> {
+    match inst.do_step(t, h, true) {
+        Ok(Status::Pending) => {
+            let _ = inst.cancel_step();
+            Err(FmiError {
+                instance: inst.name().to_owned(),
+                function: "fmi2DoStep",
+                kind: fmi2::FmiErrorKind::Status {
+                    status: Status::Pending,
+                    message: Some(
+                        "the FMU started an asynchronous step, but this master calls fmi2DoStep \
+                         synchronously (no stepFinished callback) and cannot wait for it; \
+                         fmi2CancelStep was called"
+                            .to_owned(),
+                    ),
+                },
+            })
+        }
+        Ok(_) => Ok(None),
+        Err(e) if e.status() == Some(Status::Discard) => {
+            if inst.get_boolean_status(StatusKind::Terminated) != Ok(true) {
+                return Err(e);
+            }
+            let time = match inst.get_real_status(StatusKind::LastSuccessfulTime) {
+                Ok(x) if x.is_finite() && x > t && x <= t + h => x,
+                _ => t,
+            };
+            Ok(Some(EndedByFmu {
+                instance: inst.name().to_owned(),
+                step_start: t,
+                time,
+            }))
+        }
+        Err(e) => Err(e),
     }
 }
 

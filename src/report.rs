@@ -122,18 +122,22 @@ impl Table {
         Table::from_results(&results).map_err(|e| format!("{}: {e}", path.display()))
     }
 
-    /// The columns of results held in memory (the master's [`Results`]), `time` first, checked
-    /// as [`Table::new`] checks them.
+    /// The numeric columns of results held in memory (the master's [`Results`]), `time`
+    /// first, checked as [`Table::new`] checks them. String columns are left out: no
+    /// metric reads text.
     pub fn from_results(results: &Results) -> Result<Self, String> {
-        let mut names = Vec::with_capacity(results.names().len() + 1);
+        let numeric: Vec<usize> = (0..results.names().len())
+            .filter(|&j| !results.is_string_column(j))
+            .collect();
+        let mut names = Vec::with_capacity(numeric.len() + 1);
         names.push("time".to_string());
-        names.extend(results.names().iter().cloned());
+        names.extend(numeric.iter().map(|&j| results.names()[j].clone()));
         let mut columns = vec![Vec::with_capacity(results.len()); names.len()];
         columns[0] = results.time().to_vec();
         for k in 0..results.len() {
             let row = results.row(k).unwrap_or_default();
-            for (column, &value) in columns[1..].iter_mut().zip(row) {
-                column.push(value);
+            for (column, &j) in columns[1..].iter_mut().zip(&numeric) {
+                column.push(row[j]);
             }
         }
         Table::new(names, columns)

@@ -12,7 +12,7 @@
 //! drops them (benchmarks of the master alone).
 
 use std::fs::File;
-use std::io::{self, BufRead, BufReader, BufWriter, Write};
+use std::io::{self, BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver, SyncSender};
 use std::thread::JoinHandle;
@@ -25,6 +25,13 @@ use crate::error::Error;
 pub trait RowSink {
     /// One communication point. Called from the master's hot loop: must not block for long.
     fn row(&mut self, values: &[f64]) -> io::Result<()>;
+    /// A communication point of a run that records String variables: `strings` holds
+    /// their values in column order, and their places in `values` hold NaN. A sink that
+    /// keeps only numbers drops them (the default).
+    fn row_with_strings(&mut self, values: &[f64], strings: &[String]) -> io::Result<()> {
+        let _ = strings;
+        self.row(values)
+    }
     /// Called once after the last row, also when the run failed part-way, so that
     /// everything received so far reaches its destination.
     fn finish(&mut self) -> io::Result<()>;
@@ -62,16 +69,50 @@ pub struct Results {
     names: Vec<String>,
     time: Vec<f64>,
     data: Vec<f64>,
+    /// Indices (into `names`) of the String columns, ascending; their places in `data` hold NaN.
+    string_columns: Vec<usize>,
+    /// The String columns' values, row by row.
+    text: Vec<String>,
 }
 
 impl Results {
-    /// Empty results with these columns (not counting `time`).
+    /// Empty results with these columns (not counting `time`), all numeric.
     pub fn new(names: Vec<String>) -> Self {
+        Results::with_string_columns(names, Vec::new())
+    }
+
+    /// Empty results whose columns `string_columns` (indices into `names`) hold text.
+    pub fn with_string_columns(names: Vec<String>, mut string_columns: Vec<usize>) -> Self {
+        string_columns.sort_unstable();
+        string_columns.dedup();
+        string_columns.retain(|&j| j < names.len());
         Results {
             names,
             time: Vec::new(),
             data: Vec::new(),
+            string_columns,
+            text: Vec::new(),
         }
+    }
+
+    /// Whether column `j` (an index into [`Results::names`]) holds text.
+    pub fn is_string_column(&self, j: usize) -> bool {
+        self.string_columns.binary_search(&j).is_ok()
+    }
+
+    /// The values of a String column, or `None` if `name` is not one.
+    pub fn strings(&self, name: &str) -> Option<Vec<&str>> {
+        let j = self.column_index(name)?;
+        let i = self.string_columns.binary_search(&j).ok()?;
+        let width = self.string_columns.len();
+        Some(
+            self.text
+                .iter()
+                .skip(i)
+                .step_by(width)
+                .map(String::as_str)
+                .collect(),
+        )
     }
 
     /// The column names, without `time`.
@@ -115,8 +156,20 @@ impl Results {
         self.data.get(k * width..(k + 1) * width)
     }
 
-    /// Appends a row: its time and one value per column.
+    /// Appends a row: its time and one value per column (NaN in String columns, whose
+    /// values are then empty: see [`Results::push_with_strings`]).
     pub fn push(&mut self, time: f64, values: &[f64]) -> Result<(), String> {
+        let blank = vec![String::new(); self.string_columns.len()];
+        self.push_with_strings(time, values, &blank)
+    }
+
+    /// Appends a row with the values of its String columns, in column order.
+    pub fn push_with_strings(
+        &mut self,
+        time: f64,
+        values: &[f64],
+        strings: &[String],
+    ) -> Result<(), String> {
         if values.len() != self.names.len() {
             return Err(format!(
                 "a row of {} values for {} columns",
@@ -124,8 +177,20 @@ impl Results {
                 self.names.len()
             ));
         }
+        if strings.len() != self.string_columns.len() {
+            return Err(format!(
+                "a row of {} strings for {} String columns",
+                strings.len(),
+                self.string_columns.len()
+            ));
+        }
         self.time.push(time);
         self.data.extend_from_slice(values);
+        let row_start = self.data.len() - values.len();
+        for &j in &self.string_columns {
+            self.data[row_start + j] = f64::NAN;
+        }
+        self.text.extend_from_slice(strings);
         Ok(())
     }
 
@@ -143,16 +208,18 @@ impl Results {
             line: Some(line),
             message,
         };
-        let mut lines = BufReader::new(file).lines();
-        let header = match lines.next() {
-            Some(Ok(h)) => h,
-            Some(Err(source)) => {
-                return Err(Error::Io {
-                    action: "read",
-                    path: path.to_path_buf(),
-                    source,
-                });
-            }
+        let mut text = String::new();
+        BufReader::new(file)
+            .read_to_string(&mut text)
+            .map_err(|source| Error::Io {
+                action: "read",
+                path: path.to_path_buf(),
+                source,
+            })?;
+        let mut records = Records::new(&text);
+        let (_, header) = match records.next() {
+            Some(Ok(record)) => record,
+            Some(Err((line, message))) => return Err(bad(line, message)),
             None => {
                 return Err(Error::Results {
                     file: path.to_path_buf(),
@@ -161,62 +228,71 @@ impl Results {
                 });
             }
         };
-        let mut columns = split_header(header.trim_end_matches('\r'))
-            .map_err(|m| bad(1, m))?
-            .into_iter();
+        let mut columns = header.into_iter().map(Field::into_text);
         if columns.next().as_deref() != Some("time") {
             return Err(bad(1, "the first column must be `time`".to_owned()));
         }
-        let mut results = Results::new(columns.collect());
-        let width = results.names.len();
+        let names: Vec<String> = columns.collect();
+        let width = names.len();
+        // A column is text when its first row's field is quoted: the writer quotes every
+        // String value and never a number.
+        let mut results: Option<Results> = None;
         let mut row = Vec::with_capacity(width);
-        for (i, line) in lines.enumerate() {
-            let number = i + 2;
-            let line = line.map_err(|source| Error::Io {
-                action: "read",
-                path: path.to_path_buf(),
-                source,
-            })?;
-            let line = line.trim_end_matches('\r');
-            if line.is_empty() {
+        let mut strings = Vec::new();
+        for record in records {
+            let (number, fields) = record.map_err(|(line, message)| bad(line, message))?;
+            if fields.len() == 1 && matches!(&fields[0], Field::Plain(f) if f.trim().is_empty()) {
                 continue;
             }
-            row.clear();
-            let mut time = None;
-            for (j, field) in line.split(',').enumerate() {
-                let value: f64 = field.trim().parse().map_err(|_| {
-                    let column = if j == 0 {
-                        "time"
-                    } else {
-                        results.names.get(j - 1).map_or("?", String::as_str)
-                    };
-                    bad(
-                        number,
-                        format!("column `{column}`: `{field}` is not a number"),
-                    )
-                })?;
-                if j == 0 {
-                    time = Some(value);
-                } else {
-                    row.push(value);
-                }
-            }
-            if row.len() != width {
+            if fields.len() != width + 1 {
                 return Err(bad(
                     number,
                     format!(
                         "{} values, but the header has {} columns",
-                        row.len() + 1,
+                        fields.len(),
                         width + 1
                     ),
                 ));
             }
-            if let Some(t) = time {
-                results.time.push(t);
-                results.data.extend_from_slice(&row);
+            let r = results.get_or_insert_with(|| {
+                let text_columns = fields[1..]
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, f)| matches!(f, Field::Quoted(_)))
+                    .map(|(j, _)| j)
+                    .collect();
+                Results::with_string_columns(names.clone(), text_columns)
+            });
+            row.clear();
+            strings.clear();
+            let mut time = 0.0;
+            for (j, field) in fields.into_iter().enumerate() {
+                if j > 0 && r.is_string_column(j - 1) {
+                    row.push(f64::NAN);
+                    strings.push(field.into_text());
+                    continue;
+                }
+                let value: f64 = match &field {
+                    Field::Plain(f) => f.trim().parse().ok(),
+                    Field::Quoted(_) => None,
+                }
+                .ok_or_else(|| {
+                    let column = if j == 0 { "time" } else { &r.names[j - 1] };
+                    bad(
+                        number,
+                        format!("column `{column}`: `{}` is not a number", field.as_text()),
+                    )
+                })?;
+                if j == 0 {
+                    time = value;
+                } else {
+                    row.push(value);
+                }
             }
+            r.push_with_strings(time, &row, &strings)
+                .map_err(|m| bad(number, m))?;
         }
-        Ok(results)
+        Ok(results.unwrap_or_else(|| Results::new(names)))
     }
 
     /// Writes the results as CSV (the same format as [`CsvWriter`]).
@@ -233,18 +309,49 @@ impl Results {
             .map_err(io_error)?;
         let mut text = String::new();
         let width = self.names.len();
+        let n_text = self.string_columns.len();
+        let is_text: Vec<bool> = (0..width).map(|j| self.is_string_column(j)).collect();
         for (k, &t) in self.time.iter().enumerate() {
             text.clear();
-            format_f64(t, &mut text);
-            for &v in &self.data[k * width..(k + 1) * width] {
-                text.push(',');
-                format_f64(v, &mut text);
-            }
-            text.push('\n');
+            format_row(
+                t,
+                &self.data[k * width..(k + 1) * width],
+                &is_text,
+                &self.text[k * n_text..(k + 1) * n_text],
+                &mut text,
+            );
             out.write_all(text.as_bytes()).map_err(io_error)?;
         }
         out.flush().map_err(io_error)
     }
+}
+
+/// One CSV line: the time, then each column, String columns RFC 4180-quoted (always, so a
+/// reader tells text from numbers), numbers in round-trip form.
+fn format_row(time: f64, values: &[f64], is_text: &[bool], strings: &[String], out: &mut String) {
+    format_f64(time, out);
+    let mut strings = strings.iter();
+    for (&v, &text) in values.iter().zip(is_text) {
+        out.push(',');
+        if text {
+            quote(strings.next().map_or("", String::as_str), out);
+        } else {
+            format_f64(v, out);
+        }
+    }
+    out.push('\n');
+}
+
+/// `s` in double quotes, each `"` doubled (RFC 4180).
+fn quote(s: &str, out: &mut String) {
+    out.push('"');
+    for c in s.chars() {
+        if c == '"' {
+            out.push('"');
+        }
+        out.push(c);
+    }
+    out.push('"');
 }
 
 impl RowSink for Results {
@@ -253,6 +360,13 @@ impl RowSink for Results {
             .split_first()
             .ok_or_else(|| io::Error::other("a row without its time"))?;
         self.push(*time, rest).map_err(io::Error::other)
+    }
+    fn row_with_strings(&mut self, values: &[f64], strings: &[String]) -> io::Result<()> {
+        let (time, rest) = values
+            .split_first()
+            .ok_or_else(|| io::Error::other("a row without its time"))?;
+        self.push_with_strings(*time, rest, strings)
+            .map_err(io::Error::other)
     }
     fn finish(&mut self) -> io::Result<()> {
         Ok(())
@@ -267,9 +381,7 @@ fn header(names: &[String]) -> String {
     for n in names {
         h.push(',');
         if n.contains([',', '"', '\n', '\r']) {
-            h.push('"');
-            h.push_str(&n.replace('"', "\"\""));
-            h.push('"');
+            quote(n, &mut h);
         } else {
             h.push_str(n);
         }
@@ -278,35 +390,137 @@ fn header(names: &[String]) -> String {
     h
 }
 
-/// Split a header line written by [`header`]: fields separated by commas, a field in
-/// double quotes may hold commas, and `""` inside it is one quote.
-fn split_header(line: &str) -> Result<Vec<String>, String> {
-    let mut fields = Vec::new();
-    let mut field = String::new();
-    let mut chars = line.chars().peekable();
-    let mut quoted = false;
-    while let Some(c) = chars.next() {
-        match (quoted, c) {
-            (false, ',') => fields.push(std::mem::take(&mut field)),
-            (false, '"') if field.is_empty() => quoted = true,
-            (true, '"') if chars.peek() == Some(&'"') => {
-                chars.next();
-                field.push('"');
-            }
-            (true, '"') => {
-                quoted = false;
-                if !matches!(chars.peek(), None | Some(',')) {
-                    return Err(format!("a quoted name must end at a comma: `{line}`"));
-                }
-            }
-            (_, c) => field.push(c),
+/// One CSV field: as written, or from between double quotes (`""` inside is one quote).
+#[derive(Debug, Clone, PartialEq)]
+enum Field<'a> {
+    Plain(&'a str),
+    Quoted(String),
+}
+
+impl Field<'_> {
+    fn as_text(&self) -> &str {
+        match self {
+            Field::Plain(s) => s,
+            Field::Quoted(s) => s,
         }
     }
-    if quoted {
-        return Err("a quoted name is not closed".to_owned());
+
+    fn into_text(self) -> String {
+        match self {
+            Field::Plain(s) => s.to_owned(),
+            Field::Quoted(s) => s,
+        }
     }
-    fields.push(field);
-    Ok(fields)
+}
+
+/// The records of a CSV text (RFC 4180: comma-separated fields, a quoted field may hold
+/// commas, quotes doubled and line breaks), each with the line it starts on. An error
+/// carries its line and says what is wrong.
+struct Records<'a> {
+    rest: &'a str,
+    line: usize,
+}
+
+impl<'a> Records<'a> {
+    fn new(text: &'a str) -> Self {
+        Records {
+            rest: text,
+            line: 1,
+        }
+    }
+
+    fn record(&mut self) -> Result<Vec<Field<'a>>, (usize, String)> {
+        let start_line = self.line;
+        let mut fields = Vec::new();
+        loop {
+            let s = self.rest;
+            if let Some(body) = s.strip_prefix('"') {
+                let mut text = String::new();
+                let mut chars = body.char_indices();
+                let end = loop {
+                    match chars.next() {
+                        None => {
+                            return Err((start_line, "a quoted field is not closed".to_owned()));
+                        }
+                        Some((i, '"')) => {
+                            if body[i + 1..].starts_with('"') {
+                                text.push('"');
+                                chars.next();
+                            } else {
+                                break i + 1;
+                            }
+                        }
+                        Some((_, c)) => {
+                            if c == '\n' {
+                                self.line += 1;
+                            }
+                            text.push(c);
+                        }
+                    }
+                };
+                let after = &body[end..];
+                fields.push(Field::Quoted(text));
+                match after.as_bytes().first() {
+                    Some(b',') => self.rest = &after[1..],
+                    Some(b'\r') if after[1..].starts_with('\n') => {
+                        self.rest = &after[2..];
+                        self.line += 1;
+                        return Ok(fields);
+                    }
+                    Some(b'\n') => {
+                        self.rest = &after[1..];
+                        self.line += 1;
+                        return Ok(fields);
+                    }
+                    None => {
+                        self.rest = after;
+                        return Ok(fields);
+                    }
+                    Some(_) => {
+                        return Err((
+                            self.line,
+                            "a quoted field must end at a comma or the end of the line".to_owned(),
+                        ));
+                    }
+                }
+            } else {
+                let end = s.find([',', '\n']).unwrap_or(s.len());
+                let field = s[..end].trim_end_matches('\r');
+                fields.push(Field::Plain(field));
+                match s.as_bytes().get(end) {
+                    Some(b',') => self.rest = &s[end + 1..],
+                    Some(_) => {
+                        self.rest = &s[end + 1..];
+                        self.line += 1;
+                        return Ok(fields);
+                    }
+                    None => {
+                        self.rest = &s[end..];
+                        return Ok(fields);
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl<'a> Iterator for Records<'a> {
+    /// The line the record starts on, and its fields.
+    type Item = Result<(usize, Vec<Field<'a>>), (usize, String)>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.rest.is_empty() {
+            return None;
+        }
+        let line = self.line;
+        Some(match self.record() {
+            Ok(fields) => Ok((line, fields)),
+            Err(e) => {
+                self.rest = "";
+                Err(e)
+            }
+        })
+    }
 }
 
 /// Rows per chunk handed to the writer thread: large enough that the channel is touched
@@ -324,10 +538,17 @@ const CHUNKS_IN_FLIGHT: usize = 4;
 pub struct CsvWriter {
     path: PathBuf,
     width: usize,
-    chunk: Vec<f64>,
-    to_thread: Option<SyncSender<Vec<f64>>>,
-    from_thread: Receiver<Vec<f64>>,
+    chunk: Chunk,
+    to_thread: Option<SyncSender<Chunk>>,
+    from_thread: Receiver<Chunk>,
     thread: Option<JoinHandle<io::Result<()>>>,
+}
+
+/// Rows on their way to the writer thread: the numbers, and the String columns' values.
+#[derive(Default)]
+struct Chunk {
+    values: Vec<f64>,
+    text: Vec<String>,
 }
 
 impl std::fmt::Debug for CsvWriter {
@@ -342,6 +563,17 @@ impl std::fmt::Debug for CsvWriter {
 impl CsvWriter {
     /// Creates (truncates) the file and writes the header `time,<names>`.
     pub fn create(path: impl AsRef<Path>, names: &[String]) -> Result<CsvWriter, Error> {
+        CsvWriter::create_with_strings(path, names, &[])
+    }
+
+    /// As [`CsvWriter::create`], for rows whose columns `string_columns` (indices into
+    /// `names`) are String variables, delivered by [`RowSink::row_with_strings`] and
+    /// written RFC 4180-quoted.
+    pub fn create_with_strings(
+        path: impl AsRef<Path>,
+        names: &[String],
+        string_columns: &[usize],
+    ) -> Result<CsvWriter, Error> {
         let path = path.as_ref().to_path_buf();
         let file = File::create(&path).map_err(|source| Error::Io {
             action: "create",
@@ -356,25 +588,25 @@ impl CsvWriter {
                 source,
             })?;
         let width = names.len() + 1;
-        let (to_thread, chunks) = mpsc::sync_channel::<Vec<f64>>(CHUNKS_IN_FLIGHT);
-        let (give_back, from_thread) = mpsc::channel::<Vec<f64>>();
+        let is_text: Vec<bool> = (0..names.len())
+            .map(|j| string_columns.contains(&j))
+            .collect();
+        let n_text = is_text.iter().filter(|&&t| t).count();
+        let (to_thread, chunks) = mpsc::sync_channel::<Chunk>(CHUNKS_IN_FLIGHT);
+        let (give_back, from_thread) = mpsc::channel::<Chunk>();
         let thread = std::thread::Builder::new()
             .name("rise-cosim-csv".to_owned())
             .spawn(move || -> io::Result<()> {
                 let mut text = String::with_capacity(width * 24 + 1);
                 for mut chunk in chunks {
-                    for row in chunk.chunks_exact(width) {
+                    for (k, row) in chunk.values.chunks_exact(width).enumerate() {
                         text.clear();
-                        for (j, &v) in row.iter().enumerate() {
-                            if j > 0 {
-                                text.push(',');
-                            }
-                            format_f64(v, &mut text);
-                        }
-                        text.push('\n');
+                        let strings = chunk.text.get(k * n_text..(k + 1) * n_text).unwrap_or(&[]);
+                        format_row(row[0], &row[1..], &is_text, strings, &mut text);
                         out.write_all(text.as_bytes())?;
                     }
-                    chunk.clear();
+                    chunk.values.clear();
+                    chunk.text.clear();
                     // The master may have finished already; a lost buffer is harmless.
                     let _ = give_back.send(chunk);
                 }
@@ -388,7 +620,10 @@ impl CsvWriter {
         Ok(CsvWriter {
             path,
             width,
-            chunk: Vec::with_capacity(width * CHUNK_ROWS),
+            chunk: Chunk {
+                values: Vec::with_capacity(width * CHUNK_ROWS),
+                text: Vec::new(),
+            },
             to_thread: Some(to_thread),
             from_thread,
             thread: Some(thread),
@@ -401,10 +636,10 @@ impl CsvWriter {
     }
 
     fn send_chunk(&mut self) -> io::Result<()> {
-        let next = self
-            .from_thread
-            .try_recv()
-            .unwrap_or_else(|_| Vec::with_capacity(self.width * CHUNK_ROWS));
+        let next = self.from_thread.try_recv().unwrap_or_else(|_| Chunk {
+            values: Vec::with_capacity(self.width * CHUNK_ROWS),
+            text: Vec::new(),
+        });
         let full = std::mem::replace(&mut self.chunk, next);
         let sent = match &self.to_thread {
             Some(tx) => tx.send(full).is_ok(),
@@ -425,6 +660,10 @@ impl CsvWriter {
 
 impl RowSink for CsvWriter {
     fn row(&mut self, values: &[f64]) -> io::Result<()> {
+        self.row_with_strings(values, &[])
+    }
+
+    fn row_with_strings(&mut self, values: &[f64], strings: &[String]) -> io::Result<()> {
         if values.len() != self.width {
             return Err(io::Error::other(format!(
                 "a row of {} values for {} columns",
@@ -432,8 +671,9 @@ impl RowSink for CsvWriter {
                 self.width
             )));
         }
-        self.chunk.extend_from_slice(values);
-        if self.chunk.len() >= self.width * CHUNK_ROWS {
+        self.chunk.values.extend_from_slice(values);
+        self.chunk.text.extend_from_slice(strings);
+        if self.chunk.values.len() >= self.width * CHUNK_ROWS {
             self.send_chunk()?;
         }
         Ok(())
@@ -441,7 +681,7 @@ impl RowSink for CsvWriter {
 
     fn finish(&mut self) -> io::Result<()> {
         if let Some(tx) = self.to_thread.take() {
-            if !self.chunk.is_empty() {
+            if !self.chunk.values.is_empty() {
                 let last = std::mem::take(&mut self.chunk);
                 let _ = tx.send(last);
             }
@@ -534,10 +774,12 @@ mod tests {
         ];
         let line = header(&names);
         assert_eq!(line, "time,\"a.x[1,2]\",b.y,\"c.\"\"q\"\"\"\n");
-        let mut back = split_header(line.trim_end()).unwrap();
+        let (_, fields) = Records::new(&line).next().unwrap().unwrap();
+        let mut back: Vec<String> = fields.into_iter().map(Field::into_text).collect();
         assert_eq!(back.remove(0), "time");
         assert_eq!(back, names);
-        assert!(split_header("time,\"open").is_err());
+        assert!(Records::new("time,\"open").next().unwrap().is_err());
+        assert!(Records::new("time,\"a\"b\n").next().unwrap().is_err());
     }
 
     #[test]
@@ -553,5 +795,49 @@ mod tests {
         std::fs::write(&path, "time,a,b\n0,1\n").expect("write");
         let text = Results::read_csv(&path).expect_err("short row").to_string();
         assert!(text.contains(":2"), "{text}");
+    }
+
+    #[test]
+    fn string_columns_round_trip_rfc4180() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let path = dir.path().join("s.csv");
+        let names = vec!["a.x".to_owned(), "a.note".to_owned(), "a.n".to_owned()];
+        let texts = [
+            "plain",
+            "with, comma",
+            "say \"hi\"",
+            "two\nlines\r\nand more",
+            "",
+            "1.5",
+        ];
+        let mut w = CsvWriter::create_with_strings(&path, &names, &[1]).expect("create");
+        let n = CHUNK_ROWS + 3;
+        for k in 0..n {
+            let t = k as f64 * 0.5;
+            let s = texts[k % texts.len()].to_owned();
+            w.row_with_strings(&[t, t * 2.0, f64::NAN, k as f64], &[s])
+                .expect("row");
+        }
+        w.finish().expect("finish");
+        let r = Results::read_csv(&path).expect("read");
+        assert_eq!(r.names(), &names[..]);
+        assert_eq!(r.len(), n);
+        assert!(r.is_string_column(1) && !r.is_string_column(0) && !r.is_string_column(2));
+        let back = r.strings("a.note").expect("a String column");
+        for (k, s) in back.iter().enumerate() {
+            assert_eq!(*s, texts[k % texts.len()], "row {k}");
+        }
+        assert_eq!(r.column("a.n").unwrap()[7], 7.0);
+        assert!(r.strings("a.x").is_none());
+        // Results writes the same file.
+        let again = dir.path().join("t.csv");
+        r.write_csv(&again).expect("write");
+        assert_eq!(
+            std::fs::read(&path).expect("read"),
+            std::fs::read(&again).expect("read")
+        );
+        // A number column must not hold text.
+        std::fs::write(&path, "time,a\n0,1\n1,\"x\"\n").expect("write");
+        assert!(Results::read_csv(&path).is_err());
     }
 }

@@ -855,16 +855,14 @@ impl System {
     }
 
     /// The default result columns: every input and output of every component (Real,
-    /// Integer, Enumeration, Boolean; Strings are not recorded), components in system
+    /// Integer, Enumeration, Boolean and String), components in system
     /// order, variables in model-description order. Inputs are included because users plot
     /// them (`plant.u[1]` is what the plant actually received over each step).
     pub fn default_columns(&self) -> Vec<VarRef> {
         let mut out = Vec::new();
         for (ci, c) in self.components.iter().enumerate() {
             for (vi, v) in c.model().model_variables.iter().enumerate() {
-                if matches!(v.causality, Causality::Input | Causality::Output)
-                    && v.base_type() != BaseType::String
-                {
+                if matches!(v.causality, Causality::Input | Causality::Output) {
                     out.push(VarRef {
                         component: ci,
                         variable: vi,
@@ -880,17 +878,10 @@ impl System {
         names
             .iter()
             .map(|n| {
-                let v = self.resolve(n.trim()).map_err(|message| Error::Setting {
+                self.resolve(n.trim()).map_err(|message| Error::Setting {
                     origin: format!("--columns {n}"),
                     message,
-                })?;
-                if self.variable(v).base_type() == BaseType::String {
-                    return Err(Error::Setting {
-                        origin: format!("--columns {n}"),
-                        message: "String variables cannot be recorded in the CSV".to_owned(),
-                    });
-                }
-                Ok(v)
+                })
             })
             .collect()
     }

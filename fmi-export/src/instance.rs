@@ -177,11 +177,13 @@ impl<M: Model> Instance<M> {
             .is_some_and(|i| self.categories[i])
     }
 
-    /// Log under `category` if debug logging enables it. Errors are always
-    /// reported unless the master switched their category off explicitly:
-    /// a refused call without a reason is what users hate most.
+    /// Log under `category` if debug logging enables it. Warnings and errors are
+    /// always reported unless the master switched their category off explicitly
+    /// (loggingOn = false turns off debug messages, not problems): a refused call
+    /// without a reason is what users hate most, and a run without its guarantee
+    /// should say so.
     pub fn log(&self, status: Status, category: &str, message: &str) {
-        let always = matches!(status, Status::Error | Status::Fatal);
+        let always = matches!(status, Status::Warning | Status::Error | Status::Fatal);
         if (always || self.logging_on) && self.category_enabled(category) {
             self.sink.log(&self.name, status, category, message);
         }

@@ -160,7 +160,8 @@ fn connectors(md: &ModelDescription, used: &[&str]) -> Result<String, String> {
 /// `org.openmodelica` annotation on `ssd:System` (it refuses a system without one: "[NewSystem]
 /// internal error") and warns about a `ssd:DefaultExperiment` without its own; SSP 1.0 allows
 /// any tool's annotations there and every other tool ignores them (design §6).
-const OMS_NS: &str = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+const OMS_NS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 /// ClosedLoop.ssp: SSP 1.0, the two FMUs as components `plant` and
 /// `controller`; plant q, qdot → controller q, qdot; controller u → plant u; OMSimulator's

@@ -8,8 +8,17 @@
  * Building it with -DfmiXxx=hidden_fmiXxx removes one symbol for the missing-symbol test.
  *
  * Variables: Real vr 0 `x` (output, x' = k), Real vr 1 `k` (parameter), Real vr 2
- * `fatal_trigger` (set to 666 to make the next fmi2DoStep return fmi2Fatal), Integer vr 0
- * `n` (steps taken), Boolean vr 0 `flag`, String vr 0 `label`.
+ * `fatal_trigger` (set to 666 to make the next fmi2DoStep return fmi2Fatal), Real vr 3
+ * `end_time` (parameter), Integer vr 0 `n` (steps taken), Integer vr 1 `end_mode`
+ * (parameter), Boolean vr 0 `flag`, String vr 0 `label` (parameter), String vr 1 `note`
+ * (output: `step n, "x" = x`, with a comma and quotes for the CSV's quoting).
+ *
+ * The step that reaches `end_time` ends the simulation the way `end_mode` says:
+ * 0: the FMU ends it itself, as the Reference FMU Stair does: it integrates up to
+ *    end_time, returns fmi2Discard, and fmi2GetBooleanStatus(fmi2Terminated) is true,
+ *    fmi2GetRealStatus(fmi2LastSuccessfulTime) = end_time;
+ * 1: a plain fmi2Discard (the step is refused, fmi2Terminated stays false);
+ * 2: fmi2Pending, as an asynchronous FMU would.
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -50,10 +59,21 @@ typedef struct {
 enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED };
 
 typedef struct {
-    double x, k, fatal_trigger, time;
-    int n, flag;
+    double x, k, fatal_trigger, time, end_time;
+    int n, flag, end_mode, ended, pending;
     char label[64];
+    char note[96];
 } Values;
+
+static void set_defaults(Values *v) {
+    memset(v, 0, sizeof *v);
+    v->k = 1.0;
+    v->end_time = 1e300;
+}
+
+static void write_note(Values *v) {
+    snprintf(v->note, sizeof v->note, "step %d, \"x\" = %.17g", v->n, v->x);
+}
 
 typedef struct {
     const fmi2CallbackFunctions *cb;
@@ -138,7 +158,8 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     m->cb = cb;
     m->logging_on = logging_on;
     m->state = INSTANTIATED;
-    m->v.k = 1.0;
+    set_defaults(&m->v);
+    write_note(&m->v);
     f = fopen(path, "r");
     if (!f) {
         LOG(m, fmi2Error, "logStatusError", "cannot open resource %s", path);
@@ -217,8 +238,8 @@ EXPORT fmi2Status fmi2Terminate(fmi2Component c) {
 EXPORT fmi2Status fmi2Reset(fmi2Component c) {
     Model *m = c;
     if (!m) return fmi2Error;
-    memset(&m->v, 0, sizeof m->v);
-    m->v.k = 1.0;
+    set_defaults(&m->v);
+    write_note(&m->v);
     strcpy(m->v.label, m->resource_text);
     m->state = INSTANTIATED;
     /* Longer than logger.c's stack buffer: exercises its heap path. */
@@ -231,6 +252,7 @@ static double *real_ref(Model *m, fmi2ValueReference vr) {
     case 0: return &m->v.x;
     case 1: return &m->v.k;
     case 2: return &m->v.fatal_trigger;
+    case 3: return &m->v.end_time;
     default: return NULL;
     }
 }
@@ -278,8 +300,8 @@ EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[],
     size_t i;
     CHECK_ARRAYS("fmi2GetInteger")
     for (i = 0; i < nvr; i++) {
-        if (vr[i] != 0) return refuse(m, "fmi2GetInteger", "unknown value reference");
-        value[i] = m->v.n;
+        if (vr[i] > 1) return refuse(m, "fmi2GetInteger", "unknown value reference");
+        value[i] = vr[i] == 0 ? m->v.n : m->v.end_mode;
     }
     return fmi2OK;
 }
@@ -287,9 +309,14 @@ EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[],
 EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                  const fmi2Integer value[]) {
     Model *m = c;
-    (void)value;
+    size_t i;
     CHECK_ARRAYS("fmi2SetInteger")
-    if (nvr > 0) return refuse(m, "fmi2SetInteger", "n is an output");
+    for (i = 0; i < nvr; i++) {
+        if (vr[i] != 1) return refuse(m, "fmi2SetInteger", "n is an output");
+        if (m->state != INSTANTIATED && m->state != INITIALIZATION)
+            return refuse(m, "fmi2SetInteger", "end_mode is fixed");
+        m->v.end_mode = value[i];
+    }
     return fmi2OK;
 }
 
@@ -323,8 +350,8 @@ EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], 
     size_t i;
     CHECK_ARRAYS("fmi2GetString")
     for (i = 0; i < nvr; i++) {
-        if (vr[i] != 0) return refuse(m, "fmi2GetString", "unknown value reference");
-        value[i] = m->v.label;
+        if (vr[i] > 1) return refuse(m, "fmi2GetString", "unknown value reference");
+        value[i] = vr[i] == 0 ? m->v.label : m->v.note;
     }
     return fmi2OK;
 }
@@ -447,9 +474,34 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
         LOG(m, fmi2Error, "logStatusError", "invalid step size %g", h);
         return fmi2Error;
     }
+    if (m->v.ended) {
+        LOG(m, fmi2Error, "logStatusError", "fmi2DoStep after the simulation ended at t=%g",
+            m->v.time);
+        return fmi2Error;
+    }
+    if (t + h >= m->v.end_time) {
+        if (m->v.end_mode == 1) {
+            LOG(m, fmi2Discard, "logStatusDiscard", "cannot step past end_time = %g", m->v.end_time);
+            return fmi2Discard;
+        }
+        if (m->v.end_mode == 2) {
+            m->v.pending = 1;
+            return fmi2Pending;
+        }
+        if (m->v.end_time > t) {
+            m->v.x += m->v.k * (m->v.end_time - t);
+            m->v.n += 1;
+            m->v.time = m->v.end_time;
+        }
+        m->v.ended = 1;
+        write_note(&m->v);
+        if (m->logging_on) LOG(m, fmi2OK, "logAll", "the simulation ends at t=%g", m->v.time);
+        return fmi2Discard;
+    }
     m->v.x += m->v.k * h;
     m->v.n += 1;
     m->v.time = t + h;
+    write_note(&m->v);
     if (m->logging_on) LOG(m, fmi2OK, "logAll", "step %d to t=%.3f", m->v.n, m->v.time);
     return fmi2OK;
 }
@@ -457,6 +509,10 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
 EXPORT fmi2Status fmi2CancelStep(fmi2Component c) {
     Model *m = c;
     if (!m) return fmi2Error;
+    if (m->v.pending) {
+        m->v.pending = 0;
+        return fmi2OK;
+    }
     return refuse(m, "fmi2CancelStep", "no asynchronous step is running");
 }
 
@@ -488,7 +544,7 @@ EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s,
     Model *m = c;
     if (!m || !value) return fmi2Error;
     if (s != fmi2Terminated) return fmi2Discard;
-    *value = m->state == TERMINATED;
+    *value = m->state == TERMINATED || m->v.ended;
     return fmi2OK;
 }
 

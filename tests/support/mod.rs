@@ -46,44 +46,10 @@ pub fn write_zip(path: &Path, entries: &[Entry<'_>]) {
 
 /// The model description of the fake FMU, with a chosen version, identifier and GUID.
 pub fn fake_model_description(fmi_version: &str, identifier: &str, guid: &str) -> String {
-    format!(
-        r#"<?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="{fmi_version}" modelName="Fake" guid="{guid}"
-    variableNamingConvention="flat" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="{identifier}" canHandleVariableCommunicationStepSize="true"
-      canGetAndSetFMUstate="true" canSerializeFMUstate="true"/>
-  <LogCategories>
-    <Category name="logAll"/>
-  </LogCategories>
-  <ModelVariables>
-    <ScalarVariable name="x" valueReference="0" causality="output" variability="continuous" initial="exact">
-      <Real start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="k" valueReference="1" causality="parameter" variability="fixed">
-      <Real start="1"/>
-    </ScalarVariable>
-    <ScalarVariable name="fatal_trigger" valueReference="2" causality="parameter" variability="tunable">
-      <Real start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="n" valueReference="0" causality="output" variability="discrete" initial="exact">
-      <Integer start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="flag" valueReference="0" causality="parameter" variability="fixed">
-      <Boolean start="false"/>
-    </ScalarVariable>
-    <ScalarVariable name="label" valueReference="0" causality="parameter" variability="fixed">
-      <String start=""/>
-    </ScalarVariable>
-  </ModelVariables>
-  <ModelStructure>
-    <Outputs>
-      <Unknown index="1" dependencies=""/>
-      <Unknown index="4" dependencies=""/>
-    </Outputs>
-  </ModelStructure>
-</fmiModelDescription>
-"#
-    )
+    include_str!("fake_fmu.xml")
+        .replace("{fmi_version}", fmi_version)
+        .replace("{identifier}", identifier)
+        .replace("{guid}", guid)
 }
 
 /// The fake FMU's shared library with the named FMI symbols left out (renamed by the
