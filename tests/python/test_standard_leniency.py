@@ -144,3 +144,56 @@ def test_annotated_ssd_is_valid_ssp_1_0(fmpy_module):
         capture_output=True, text=True,
     )
     assert run.returncode == 0, run.stderr
+
+
+def controller_log(controller_fmu, strict: bool):
+    """The real RiseController binary through fmpy, default (paper's) gains, loggingOn = false:
+    fmi2ExitInitializationMode's status and every (status, category, message) it logged."""
+    from fmpy import calloc, extract, free, read_model_description
+    from fmpy.fmi2 import (
+        FMU2Slave,
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+    )
+    from fmpy.fmi1 import FMICallException
+
+    log = []
+
+    def logger(env, name, status, category, message):
+        log.append((status, category.decode(), message.decode()))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    md = read_model_description(controller_fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(controller_fmu), modelIdentifier="RiseController",
+                    instanceName="controller")
+    fmu.instantiate(callbacks=callbacks, loggingOn=False)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setBoolean([vr["strict_certificate"]], [strict])
+    try:
+        status = fmu.exitInitializationMode()
+    except FMICallException as e:
+        status = e.status
+    fmu.freeInstance()
+    return status, log
+
+
+def test_the_default_controller_initialises_with_fmi2ok_and_warns_in_the_log(controller_fmu):
+    status, log = controller_log(controller_fmu, strict=False)
+    assert status in (0, None), status  # fmi2OK (fmpy returns None when the call succeeds)
+    warnings = [m for s, c, m in log if s == 1 and c == "logStatusWarning"]
+    assert any("condition (45)" in m for m in warnings), log
+    assert all(s != 3 for s, _, _ in log), log
+
+
+def test_strict_certificate_refuses_the_papers_gains(controller_fmu):
+    status, log = controller_log(controller_fmu, strict=True)
+    assert status == 3, status  # fmi2Error
+    errors = [m for s, c, m in log if s == 3]
+    assert errors and "strict_certificate = true" in errors[-1] and "condition (45)" in errors[-1], log
