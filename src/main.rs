@@ -3,7 +3,8 @@
 //! Exit codes: 0 success; 2 usage errors (clap's); 3 load and validation errors (missing
 //! or broken file, bad XML, unknown instance, variable or scenario, bad value); 4
 //! simulation failures (an FMI call returned fmi2Discard, fmi2Error or fmi2Fatal, or the
-//! results could not be written during the run).
+//! results could not be written during the run). An FMU that ends the simulation itself
+//! (fmi2Discard with fmi2Terminated = true) ends the run normally: exit 0, with a note.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -51,7 +52,9 @@ whose instance name is the FMU's modelName (see `rise-cosim info FMU`).
 
 Exit codes: 0 ok, 2 usage error, 3 load or validation error (file, XML, unknown instance,
 variable or scenario, bad value), 4 simulation failure (an FMU returned fmi2Discard,
-fmi2Error or fmi2Fatal; the rows computed before it are kept in the CSV).";
+fmi2Error or fmi2Fatal; the rows computed before it are kept in the CSV). An FMU that ends
+the simulation itself (fmi2Discard with fmi2Terminated = true, as the Reference FMU Stair
+does) ends the run normally at its last successful time: exit 0, with a note on stderr.";
 
 #[derive(Parser, Debug)]
 #[command(name = "rise-cosim", version, about = ABOUT, long_about = LONG_ABOUT)]
