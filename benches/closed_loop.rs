@@ -4,7 +4,7 @@
 //! 1. `direct`: the model code called from Rust without FMI (`Plant::step`,
 //!    `Controller::output`/`commit`);
 //! 2. `floor`: the two FMUs (`target/fmu/*.fmu`) driven by a bare loop of FMI calls through
-//!    `rise_cosim::Instance` with precomputed value-reference arrays, no master logic — the
+//!    `cosim::Instance` with precomputed value-reference arrays, no master logic — the
 //!    same `fmi2DoStep`/`fmi2GetReal`/`fmi2SetReal` calls the master makes, in the same order;
 //!    `floor+record` adds the master's recording calls (one `fmi2GetReal` of every input and
 //!    output per component per row);
@@ -33,16 +33,17 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+use cosim::fmi2::null_sink;
+use cosim::master::{Algorithm, Experiment, Master, Options};
+use cosim::results::{CsvWriter, NullSink, RowSink};
+use cosim::system::{Binding, System};
+use cosim::{Fmu, Instance};
 use model_description::{BaseType, Causality};
 use pendulum_plant::Plant;
 use pendulum_plant::ode::{DEFAULT_TOLERANCE, OdeStats};
 use pendulum_plant::physics::{Disturbance, PlantParams};
 use rise_controller::law::{Controller, Gains, Law, Output, Sinusoid};
-use rise_cosim::fmi2::null_sink;
-use rise_cosim::master::{Algorithm, Experiment, Master, Options};
-use rise_cosim::results::{CsvWriter, NullSink, RowSink};
-use rise_cosim::system::{Binding, System};
-use rise_cosim::{Fmu, Instance, scenarios};
+use rise_cosim::scenarios;
 
 const H: f64 = 1e-3;
 const Q0: [f64; 3] = [0.6, 0.4, -0.2];

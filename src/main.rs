@@ -13,12 +13,13 @@ use std::time::{Duration, Instant};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+use cosim::master::{Algorithm, Experiment, Master, Options};
+use cosim::results::{CsvWriter, RowSink};
+use cosim::system::System;
+use cosim::{Error, ErrorKind};
 use model_description::{Causality, ModelDescription, ScalarVariable, TypeKind, VariableKind};
-use rise_cosim::Error;
-use rise_cosim::master::{self, Algorithm, Experiment, Master, Options};
-use rise_cosim::results::{CsvWriter, RowSink};
 use rise_cosim::scenarios::{self, SCENARIOS};
-use rise_cosim::system::System;
+use rise_cosim::settings;
 
 /// `println!` that ends the program quietly when stdout is closed (`rise-cosim info X | head`)
 /// instead of panicking on the broken pipe; any other write error is reported.
@@ -209,13 +210,12 @@ enum Command {
 fn certificate_settings(scenario: Option<&str>, set: &[String]) -> Result<Vec<String>, Failure> {
     let mut items = Vec::new();
     if let Some(name) = scenario {
-        let s = SCENARIOS
-            .iter()
-            .find(|s| s.name == name)
-            .ok_or_else(|| Failure {
-                code: 3,
-                message: format!("unknown scenario `{name}` (see `rise-cosim scenarios`)"),
-            })?;
+        let s = SCENARIOS.iter().find(|s| s.name == name).ok_or_else(|| {
+            Failure::new(
+                Exit::Load,
+                format!("unknown scenario `{name}` (see `rise-cosim scenarios`)"),
+            )
+        })?;
         items.extend(s.settings.iter().map(|x| x.to_string()));
     }
     items.extend(set.iter().cloned());
@@ -244,17 +244,44 @@ struct Failure {
     message: String,
 }
 
+/// The exit codes, as `--help` documents them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+enum Exit {
+    /// A file, setting or value that cannot be used; nothing was simulated.
+    Load = 3,
+    /// An FMU failed during the run (the rows before are kept), or the results could not be
+    /// written.
+    Simulation = 4,
+}
+
+impl From<ErrorKind> for Exit {
+    fn from(kind: ErrorKind) -> Self {
+        match kind {
+            ErrorKind::Load => Exit::Load,
+            ErrorKind::Simulation => Exit::Simulation,
+        }
+    }
+}
+
+impl Failure {
+    fn new(exit: Exit, message: impl Into<String>) -> Self {
+        Failure {
+            code: exit as u8,
+            message: message.into(),
+        }
+    }
+}
+
 impl From<Error> for Failure {
     fn from(e: Error) -> Self {
-        let code = match &e {
-            Error::Simulation { .. } | Error::Fmi(_) => 4,
-            Error::Io { action, .. } if action.starts_with("write the results") => 4,
-            _ => 3,
-        };
-        Failure {
-            code,
-            message: e.to_string(),
-        }
+        Failure::new(Exit::from(e.kind()), e.to_string())
+    }
+}
+
+impl From<scenarios::UnknownScenario> for Failure {
+    fn from(e: scenarios::UnknownScenario) -> Self {
+        Failure::new(Exit::Load, e.to_string())
     }
 }
 
@@ -306,7 +333,7 @@ fn main() -> ExitCode {
             let items: Vec<&str> = items.iter().map(String::as_str).collect();
             rise_certificate::cli::gains_command(&items, q_box, json)
                 .map(|text| out!("{text}"))
-                .map_err(|message| Failure { code: 3, message })
+                .map_err(|message| Failure::new(Exit::Load, message))
         }),
         Command::Tune {
             set,
@@ -321,12 +348,11 @@ fn main() -> ExitCode {
             let items: Vec<&str> = items.iter().map(String::as_str).collect();
             let (text, xml) =
                 rise_certificate::cli::tune_command(&items, q_box, alpha, k1, k3, margin)
-                    .map_err(|message| Failure { code: 3, message })?;
+                    .map_err(|message| Failure::new(Exit::Load, message))?;
             out!("{text}");
             if let Some(path) = ssv {
-                std::fs::write(&path, xml).map_err(|e| Failure {
-                    code: 3,
-                    message: format!("write {}: {e}", path.display()),
+                std::fs::write(&path, xml).map_err(|e| {
+                    Failure::new(Exit::Load, format!("write {}: {e}", path.display()))
                 })?;
                 outln!("wrote {}", path.display());
             }
@@ -337,7 +363,7 @@ fn main() -> ExitCode {
                 out!("{table}");
                 Ok(())
             }
-            Err(message) => Err(Failure { code: 3, message }),
+            Err(message) => Err(Failure::new(Exit::Load, message)),
         },
     };
     match result {
@@ -396,7 +422,7 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
     // that should not wait for two FMUs to be extracted.
     let scenario = a.scenario.as_deref().map(scenarios::find).transpose()?;
     let system = System::load(&a.system)?;
-    let bindings = master::parameter_bindings_with(&system, scenario, &a.parameters, &a.set)?;
+    let bindings = settings::parameter_bindings(&system, scenario, &a.parameters, &a.set)?;
     let start = a
         .start_time
         .or(scenario.map(|s| s.start_time))
@@ -414,7 +440,13 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
         .unwrap_or(1e-3);
     let experiment = Experiment::new(start, stop, step)?;
     let columns = match &a.columns {
-        Some(names) => system.columns(names)?,
+        Some(names) => system.columns(names).map_err(|e| match e {
+            Error::Setting { origin, message } => Error::Setting {
+                origin: format!("--columns {origin}"),
+                message,
+            },
+            e => e,
+        })?,
         None => system.default_columns(),
     };
     let options = Options {
@@ -504,8 +536,8 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
 /// warnings unless `warnings` is false, as one `rise-cosim: warning:` line each, so that a
 /// run without its guarantee says so without being asked; debug messages (fmi2OK) only
 /// with `debug` (--fmu-logging).
-fn fmu_log_sink(debug: bool, warnings: bool) -> rise_cosim::fmi2::LogSink {
-    use rise_cosim::fmi2::{LogRecord, Status};
+fn fmu_log_sink(debug: bool, warnings: bool) -> cosim::LogSink {
+    use cosim::{LogRecord, Status};
     std::sync::Arc::new(move |r: &LogRecord<'_>| match r.status {
         Status::Ok | Status::Pending => {
             if debug {
@@ -677,7 +709,7 @@ fn info(file: &Path) -> Result<(), Error> {
             b.origin
         );
     }
-    match master::dependency_levels(&system) {
+    match cosim::master::dependency_levels(&system) {
         Ok(levels) => {
             outln!("  Gauss–Seidel order (level: connection):");
             let mut order: Vec<(usize, usize)> = levels
@@ -716,7 +748,7 @@ fn opt(x: Option<f64>) -> String {
 /// Reads an FMU's modelDescription.xml without loading its binary, so `info` works on
 /// FMUs built for other platforms too.
 fn read_model_description(file: &Path) -> Result<ModelDescription, Error> {
-    let extracted = rise_cosim::archive::extract(file)?;
+    let extracted = cosim::archive::extract(file)?;
     let xml = extracted.path().join("modelDescription.xml");
     if !xml.is_file() {
         return Err(Error::MissingModelDescription {

@@ -41,7 +41,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::results::Results;
+use cosim::results::Results;
 
 /// Length of the final window of the steady-state figures, in seconds.
 pub const FINAL_WINDOW: f64 = 5.0;

@@ -7,11 +7,12 @@
 //! The plant needs no settings: its defaults are the paper's (disturbances on, q0 =
 //! 0.6, 0.4, −0.2).
 //!
-//! Precedence (see [`crate::master`]): SSP parameter bindings, then the scenario's
-//! settings, then `--set`, each later value overriding an earlier one.
+//! Precedence (see [`crate::settings`]): SSP parameter bindings, then the scenario's
+//! settings, then `--parameters` files, then `--set`, each later value overriding an
+//! earlier one.
 
-use crate::error::Error;
-use crate::system::{Binding, System};
+use cosim::Error;
+use cosim::system::{Binding, System};
 
 /// One named experiment.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,14 +93,34 @@ pub const SCENARIOS: [Scenario; 4] = [
     },
 ];
 
+/// No scenario of that name.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownScenario {
+    /// The name asked for.
+    pub name: String,
+}
+
+impl std::fmt::Display for UnknownScenario {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let known: Vec<&str> = SCENARIOS.iter().map(|s| s.name).collect();
+        write!(
+            f,
+            "unknown scenario `{}`; the scenarios are: {}",
+            self.name,
+            known.join(", ")
+        )
+    }
+}
+
+impl std::error::Error for UnknownScenario {}
+
 /// The scenario with this name, or an error listing the four.
-pub fn find(name: &str) -> Result<&'static Scenario, Error> {
+pub fn find(name: &str) -> Result<&'static Scenario, UnknownScenario> {
     SCENARIOS
         .iter()
         .find(|s| s.name == name)
-        .ok_or_else(|| Error::UnknownScenario {
+        .ok_or_else(|| UnknownScenario {
             name: name.to_owned(),
-            known: SCENARIOS.iter().map(|s| s.name).collect(),
         })
 }
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-use rise_cosim::results::Results;
+use cosim::results::Results;
 
 /// `target/fmu`, with the archives built by `scripts/build-fmus.sh` if they are missing.
 fn fmu_dir() -> &'static Path {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-use rise_cosim::results::Results;
+use cosim::results::Results;
 
 // --- running the binary ------------------------------------------------------------------
 

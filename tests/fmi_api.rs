@@ -26,11 +26,11 @@ use std::ffi::{CString, c_char};
 use std::ptr;
 use std::sync::Barrier;
 
-use rise_cosim::fmi2::{
+use cosim::fmi2::{
     FMI2_CO_SIMULATION, FMI2_ERROR, FMI2_FALSE, FMI2_MODEL_EXCHANGE, FMI2_OK, FMI2_TRUE,
     Fmi2FmuState, Fmi2Status, InstantiateArgs,
 };
-use rise_cosim::{Error, FmiError, Fmu, Instance, LogCollector, Status};
+use cosim::{Error, FmiError, Fmu, Instance, LogCollector, Status};
 
 const H: f64 = 1e-3;
 

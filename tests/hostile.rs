@@ -5,8 +5,8 @@ mod support;
 
 use std::fs;
 
-use rise_cosim::archive::{self, ExtractOptions};
-use rise_cosim::{EntryProblem, Error, Fmu};
+use cosim::archive::{self, ExtractOptions};
+use cosim::{EntryProblem, Error, Fmu};
 use support::{Entry, FAKE_GUID, Scratch};
 
 const MIB: u64 = 1 << 20;
@@ -316,10 +316,7 @@ fn malformed_xml_names_file_and_line() {
     }
     let text = error.to_string();
     assert!(text.contains("case.fmu/modelDescription.xml:"), "{text}");
-    assert!(
-        !text.contains("rise-cosim-"),
-        "temporary path leaked: {text}"
-    );
+    assert!(!text.contains("cosim-"), "temporary path leaked: {text}");
 }
 
 fn assert_version_refused(version: &str, xml: &str) {
@@ -484,7 +481,7 @@ fn first_missing_symbol_is_named() {
 #[test]
 fn every_symbol_is_required() {
     // Each of the 34 functions, left out on its own, is reported by name.
-    for &symbol in rise_cosim::fmi2::SYMBOLS {
+    for &symbol in cosim::fmi2::SYMBOLS {
         let (error, _scratch) = missing_symbol_error(&[symbol]);
         match error {
             Error::MissingSymbol { symbol: s, .. } => assert_eq!(s, symbol),
@@ -502,7 +499,7 @@ fn wrong_guid_fails_instantiation_with_the_fmu_message() {
         &support::fake_fmu_files(&md, Some(&support::fake_library(&[]))),
     );
     let fmu = Fmu::open_with(scratch.path().join("case.fmu"), &scratch.options(MIB, 100)).unwrap();
-    let log = rise_cosim::LogCollector::new();
+    let log = cosim::LogCollector::new();
     let error = fmu.instantiate("wrong", false, log.sink()).unwrap_err();
     match &error {
         Error::Instantiate {

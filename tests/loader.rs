@@ -7,8 +7,8 @@ use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rise_cosim::fmi2::{FMI2_ERROR, StatusKind};
-use rise_cosim::{Error, FmiErrorKind, Fmu, Instance, LogCollector, LogRecord, Status};
+use cosim::fmi2::{FMI2_ERROR, StatusKind};
+use cosim::{Error, FmiErrorKind, Fmu, Instance, LogCollector, LogRecord, Status};
 use support::Scratch;
 
 const X: u32 = 0;
@@ -453,7 +453,7 @@ fn every_built_fmu_opens_and_initialises() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "ssp") {
             // The extraction layer is generic: an SSP archive unpacks the same way.
-            let extracted = rise_cosim::archive::extract(&path).unwrap();
+            let extracted = cosim::archive::extract(&path).unwrap();
             assert!(extracted.path().join("SystemStructure.ssd").is_file());
             continue;
         }

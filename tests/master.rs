@@ -1,5 +1,5 @@
 //! The master algorithm on the project's closed loop (PendulumPlant ↔ RiseController):
-//! bit-for-bit agreement with hand-written loops over `rise_cosim::Fmu`, the Jacobi delay,
+//! bit-for-bit agreement with hand-written loops over `cosim::Fmu`, the Jacobi delay,
 //! exact communication points, single-FMU systems, SSD/SSV parameter bindings, connection
 //! checks and algebraic-loop detection.
 
@@ -7,12 +7,12 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-use rise_cosim::fmi2::null_sink;
-use rise_cosim::master::{self, Algorithm, Experiment, Master, Options};
-use rise_cosim::results::Results;
-use rise_cosim::scenarios;
-use rise_cosim::system::System;
-use rise_cosim::{Error, Fmu, Instance};
+use cosim::fmi2::null_sink;
+use cosim::master::{self, Algorithm, Experiment, Master, Options};
+use cosim::results::Results;
+use cosim::system::System;
+use cosim::{Error, Fmu, Instance};
+use rise_cosim::{scenarios, settings};
 
 /// `target/fmu`, with the archives built by `scripts/build-fmus.sh` if they are missing.
 fn fmu_dir() -> &'static Path {
@@ -53,9 +53,9 @@ fn run(
     step: f64,
     algorithm: Algorithm,
 ) -> Result<Results, Error> {
-    let scenario = scenario.map(scenarios::find).transpose()?;
+    let scenario = scenario.map(|s| scenarios::find(s).expect("a known scenario"));
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let bindings = master::parameter_bindings(system, scenario, &sets)?;
+    let bindings = settings::parameter_bindings(system, scenario, &[], &sets)?;
     let columns = system.default_columns();
     let options = Options {
         algorithm,
@@ -525,9 +525,10 @@ fn an_ssv_parameter_set_and_inline_bindings_change_the_result() {
     assert_ne!(col(&default, "plant.q[2]"), col(&with_ssv, "plant.q[2]"));
 
     // --set overrides the scenario, which overrides the SSD.
-    let b = master::parameter_bindings(
+    let b = settings::parameter_bindings(
         &system,
         scenarios::find("fig2-pid").ok(),
+        &[],
         &["controller.K_rho[2]=7".to_owned()],
     )
     .expect("bindings");
@@ -537,7 +538,7 @@ fn an_ssv_parameter_set_and_inline_bindings_change_the_result() {
             .find(|x| system.variable_name(x.target) == name)
             .map(|x| x.value.clone())
     };
-    use rise_cosim::system::Value;
+    use cosim::system::Value;
     assert_eq!(last("controller.K_rho[1]"), Some(Value::Real(0.0)));
     assert_eq!(last("controller.K_rho[2]"), Some(Value::Real(7.0)));
     assert_eq!(last("controller.law"), Some(Value::Integer(1)));
@@ -701,7 +702,7 @@ fn settings_resolve_enumerations_and_suggest_names() {
     let b = system
         .setting("--set", "controller.law=SlidingMode")
         .expect("enum by item name");
-    assert_eq!(b.value, rise_cosim::system::Value::Integer(2));
+    assert_eq!(b.value, cosim::system::Value::Integer(2));
     let text = system
         .setting("--set", "controller.law=Fuzzy")
         .expect_err("bad item")

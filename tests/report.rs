@@ -4,9 +4,9 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
+use cosim::results::Results;
 use rise_cosim::plot::{DEFAULT_FONT, FONT_ENV, plot_scenario};
 use rise_cosim::report::{Table, format_table, metrics, report};
-use rise_cosim::results::Results;
 
 const H: f64 = 1e-3;
 const STOP: f64 = 20.0;

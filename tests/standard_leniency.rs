@@ -14,8 +14,8 @@ mod support;
 use std::path::Path;
 use std::process::{Command, Output};
 
+use cosim::results::Results;
 use rise_cosim::report::Table;
-use rise_cosim::results::Results;
 
 fn rise_cosim(args: &[&str], cwd: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rise-cosim"))

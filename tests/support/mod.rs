@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Mutex;
 
-use rise_cosim::archive::ExtractOptions;
+use cosim::archive::ExtractOptions;
 use zip::write::SimpleFileOptions;
 
 /// The GUID `fake_fmu.c` accepts.

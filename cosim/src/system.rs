@@ -695,7 +695,7 @@ impl System {
         }
     }
 
-    /// Parses a value given as text (`--set`, scenarios) for this variable: a number for
+    /// Parses a value given as text (a setting, a parameter file) for this variable: a number for
     /// Real and Integer, `true`/`false`/`1`/`0` for Boolean, an item name (or its integer
     /// value) for Enumeration, the text itself for String.
     pub fn parse_value(&self, v: VarRef, text: &str) -> Result<Value, String> {
@@ -799,13 +799,13 @@ impl System {
         }
     }
 
-    /// Reads an SSP parameter set for one instance, `instance=FILE.ssv` (as
-    /// `simulate --parameters` takes it): every `ssv:Parameter` names a variable of that
-    /// instance, with the same type, unit and settability checks as an SSD binding.
-    pub fn parameter_file(&self, spec: &str) -> Result<Vec<Binding>, Error> {
-        let origin = format!("--parameters {spec}");
+    /// Reads an SSP parameter set for one instance, `instance=FILE.ssv`: every
+    /// `ssv:Parameter` names a variable of that instance, with the same type, unit and
+    /// settability checks as an SSD binding. `origin` names the request in errors (e.g. a
+    /// command line's `--parameters controller=tuned.ssv`).
+    pub fn parameter_file(&self, origin: &str, spec: &str) -> Result<Vec<Binding>, Error> {
         let fail = |message: String| Error::Setting {
-            origin: origin.clone(),
+            origin: origin.to_owned(),
             message,
         };
         let (instance, file) = spec
@@ -879,7 +879,7 @@ impl System {
             .iter()
             .map(|n| {
                 self.resolve(n.trim()).map_err(|message| Error::Setting {
-                    origin: format!("--columns {n}"),
+                    origin: n.clone(),
                     message,
                 })
             })

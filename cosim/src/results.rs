@@ -595,7 +595,7 @@ impl CsvWriter {
         let (to_thread, chunks) = mpsc::sync_channel::<Chunk>(CHUNKS_IN_FLIGHT);
         let (give_back, from_thread) = mpsc::channel::<Chunk>();
         let thread = std::thread::Builder::new()
-            .name("rise-cosim-csv".to_owned())
+            .name("cosim-csv".to_owned())
             .spawn(move || -> io::Result<()> {
                 let mut text = String::with_capacity(width * 24 + 1);
                 for mut chunk in chunks {

@@ -7,5 +7,5 @@ fn main() {
         .file("src/logger.c")
         .warnings(true)
         .extra_warnings(true)
-        .compile("rise_cosim_logger");
+        .compile("cosim_fmi2_logger");
 }

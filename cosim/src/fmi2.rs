@@ -27,7 +27,7 @@ pub use fmi2_abi::*;
 
 unsafe extern "C" {
     /// The variadic logger, defined in `src/logger.c`.
-    fn rise_cosim_fmi2_logger(
+    fn cosim_fmi2_logger(
         env: Fmi2ComponentEnvironment,
         instance_name: Fmi2String,
         status: Fmi2Status,
@@ -805,7 +805,7 @@ impl Instance {
             problem: Mutex::new(None),
         });
         let callbacks = Box::new(Fmi2CallbackFunctions {
-            logger: Some(rise_cosim_fmi2_logger),
+            logger: Some(cosim_fmi2_logger),
             allocate_memory: Some(libc::calloc),
             free_memory: Some(libc::free),
             step_finished: None,

@@ -145,7 +145,7 @@ pub fn extract_with(archive: &Path, options: &ExtractOptions) -> Result<Extracte
         None => std::env::temp_dir(),
     };
     let dir = tempfile::Builder::new()
-        .prefix("rise-cosim-")
+        .prefix("cosim-")
         .tempdir_in(&parent)
         .map_err(|source| Error::Io {
             action: "create a temporary folder in",

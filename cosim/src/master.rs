@@ -659,9 +659,8 @@ impl Master {
     }
 
     fn sink_error(&self, source: io::Error) -> Error {
-        Error::Io {
-            action: "write the results of",
-            path: self.system_file.clone(),
+        Error::WriteResults {
+            system: self.system_file.clone(),
             source,
         }
     }
@@ -1010,55 +1009,6 @@ fn set(inst: &mut Instance, t: &Transfer, log: bool) -> Result<(), FmiError> {
         BaseType::String => {}
     }
     Ok(())
-}
-
-/// The parameter values of a run in the order they are applied, so that later ones win:
-/// the system's SSP bindings, then the scenario's settings, then each `--set`
-/// (`instance.variable=value`). A user who picks a scenario and also says `--set` means
-/// the scenario "except for" that value; the SSD is the baseline both start from.
-pub fn parameter_bindings(
-    system: &System,
-    scenario: Option<&crate::scenarios::Scenario>,
-    sets: &[String],
-) -> Result<Vec<Binding>, Error> {
-    parameter_bindings_with(system, scenario, &[], sets)
-}
-
-/// As [`parameter_bindings`], with `.ssv` parameter sets (`instance=FILE.ssv`, see
-/// [`System::parameter_file`]) applied after the scenario and before each `--set`: a file
-/// the user names on the command line is more specific than a scenario, and a single
-/// `--set` more specific still.
-pub fn parameter_bindings_with(
-    system: &System,
-    scenario: Option<&crate::scenarios::Scenario>,
-    files: &[String],
-    sets: &[String],
-) -> Result<Vec<Binding>, Error> {
-    let mut bindings = system.bindings().to_vec();
-    if let Some(s) = scenario {
-        bindings.extend(s.bindings(system)?);
-    }
-    for f in files {
-        bindings.extend(system.parameter_file(f)?);
-    }
-    for s in sets {
-        bindings.push(system.setting(&format!("--set {s}"), s)?);
-    }
-    Ok(bindings)
-}
-
-/// Loads nothing, decides nothing: builds a [`Master`] for `system` and runs it. The
-/// one-call form of [`Master::new`] + [`Master::run`].
-pub fn simulate(
-    system: &System,
-    experiment: &Experiment,
-    bindings: &[Binding],
-    columns: &[VarRef],
-    options: &Options,
-    sink: &mut dyn RowSink,
-) -> Result<RunReport, Error> {
-    let master = Master::new(system, columns, options)?;
-    master.run(experiment, bindings, sink, &mut |_, _| {})
 }
 
 #[cfg(test)]

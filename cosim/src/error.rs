@@ -223,9 +223,10 @@ pub enum Error {
         /// The variables around the cycle, `instance.variable`, first one repeated last.
         cycle: Vec<String>,
     },
-    /// A parameter setting (`--set`, a scenario, `--columns`) cannot be applied.
+    /// A parameter setting or a column name cannot be applied.
     Setting {
-        /// Where the setting came from, e.g. `--set plant.m[1]=2` or `scenario fig2-rise`.
+        /// Where the setting came from, as the caller named it (e.g. `x.ssv:3`, or a
+        /// command line's `--set plant.m[1]=2`).
         origin: String,
         /// What is wrong, naming the instance or variable, with suggestions.
         message: String,
@@ -235,12 +236,12 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
-    /// No scenario of that name.
-    UnknownScenario {
-        /// The name asked for.
-        name: String,
-        /// The scenarios there are.
-        known: Vec<&'static str>,
+    /// The results could not be written while the run went on (disk full, closed pipe).
+    WriteResults {
+        /// The system whose results they were.
+        system: PathBuf,
+        /// The underlying error.
+        source: io::Error,
     },
     /// A results CSV file cannot be read.
     Results {
@@ -397,16 +398,16 @@ impl fmt::Display for Error {
             Error::AlgebraicLoop { file, cycle } => write!(
                 f,
                 "{}: algebraic loop through direct feedthrough: {}; Gauss–Seidel data flow \
-                 cannot order it (`--algorithm jacobi` breaks it with a one-step delay)",
+                 cannot order it (the Jacobi algorithm breaks it with a one-step delay)",
                 file.display(),
                 cycle.join(" → ")
             ),
             Error::Setting { origin, message } => write!(f, "{origin}: {message}"),
             Error::Experiment { message } => f.write_str(message),
-            Error::UnknownScenario { name, known } => write!(
+            Error::WriteResults { system, source } => write!(
                 f,
-                "unknown scenario `{name}`; the scenarios are: {}",
-                known.join(", ")
+                "cannot write the results of {}: {source}",
+                system.display()
             ),
             Error::Results {
                 file,
@@ -433,9 +434,33 @@ impl std::error::Error for Error {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             Error::Io { source, .. } => Some(source),
+            Error::WriteResults { source, .. } => Some(source),
             Error::Fmi(e) => Some(e),
             Error::Simulation { source, .. } => Some(source),
             _ => None,
+        }
+    }
+}
+
+/// What kind of failure an [`Error`] is, for a front end to map to its exit codes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// A file, archive, model description, binary or system that cannot be used, or a
+    /// setting, column or experiment that does not fit it: nothing was simulated.
+    Load,
+    /// An FMI call failed during initialisation or a step, or the results could not be
+    /// written: the rows recorded before have been kept.
+    Simulation,
+}
+
+impl Error {
+    /// The kind of this error.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Simulation { .. } | Error::Fmi(_) | Error::WriteResults { .. } => {
+                ErrorKind::Simulation
+            }
+            _ => ErrorKind::Load,
         }
     }
 }

@@ -12,13 +12,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-typedef void (*rise_cosim_sink_fn)(void *env, const char *instance_name, int status,
+typedef void (*cosim_sink_fn)(void *env, const char *instance_name, int status,
                                    const char *category, const char *message);
 
 /* The first member of the Rust `LogContext` (which is #[repr(C)]). */
 typedef struct {
-    rise_cosim_sink_fn sink;
-} rise_cosim_env_header;
+    cosim_sink_fn sink;
+} cosim_env_header;
 
 static void deliver(void *env, const char *instance_name, int status, const char *category,
                     const char *message) {
@@ -28,10 +28,10 @@ static void deliver(void *env, const char *instance_name, int status, const char
                 category ? category : "", message);
         return;
     }
-    ((rise_cosim_env_header *)env)->sink(env, instance_name, status, category, message);
+    ((cosim_env_header *)env)->sink(env, instance_name, status, category, message);
 }
 
-void rise_cosim_fmi2_logger(void *env, const char *instance_name, int status,
+void cosim_fmi2_logger(void *env, const char *instance_name, int status,
                             const char *category, const char *message, ...) {
     char small[1024];
     va_list args;

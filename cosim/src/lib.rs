@@ -1,0 +1,38 @@
+//! `cosim`: co-simulation of FMI 2.0 Co-Simulation FMUs and SSP 1.0 systems.
+//!
+//! A library for any FMU, knowing nothing of a particular model, of a command line or of
+//! plots. From the bottom up:
+//!
+//! - [`archive`] extracts a zip archive (`.fmu`, `.ssp`) into a private temporary
+//!   folder, refusing entries that would escape it and archives that would fill the disk;
+//! - [`fmi2`] is the FMI 2.0 C API: `dlopen`, the complete function table, the logger
+//!   callback, and a safe [`Instance`](fmi2::Instance) wrapper;
+//! - [`fmu`] ties them together: [`Fmu::open`] checks the model description, loads the
+//!   binary and instantiates it;
+//! - [`ssp`] and [`system`] read SSP 1.0 (`.ssp`, `.ssd`, `.ssv`) into a [`System`]:
+//!   components, checked connections, typed parameter bindings;
+//! - [`master`] runs a system over fixed communication steps (Gauss–Seidel or Jacobi);
+//! - [`results`] is the CSV format of the results, written as the run goes and read back.
+//!
+//! `unsafe` code is confined to [`fmi2`]; every block states why it is sound.
+
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+#![warn(clippy::undocumented_unsafe_blocks)]
+
+pub mod archive;
+mod error;
+#[allow(unsafe_code)]
+pub mod fmi2;
+pub mod fmu;
+pub mod master;
+pub mod results;
+pub mod ssp;
+pub mod system;
+
+pub use error::{EntryProblem, Error, ErrorKind};
+pub use fmi2::{
+    FmiError, FmiErrorKind, Instance, LogCollector, LogLine, LogRecord, LogSink, Status,
+};
+pub use fmu::Fmu;
+pub use system::System;
