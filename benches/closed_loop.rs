@@ -338,7 +338,7 @@ fn master_run(
     };
     let options = Options {
         algorithm,
-        log_fmi_calls: false,
+        call_trace: None,
         fmu_logging: false,
         log_sink: null_sink(),
     };

@@ -454,7 +454,7 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
             AlgorithmArg::GaussSeidel => Algorithm::GaussSeidel,
             AlgorithmArg::Jacobi => Algorithm::Jacobi,
         },
-        log_fmi_calls: a.log_fmi_calls,
+        call_trace: a.log_fmi_calls.then(cosim::fmi2::stderr_trace),
         fmu_logging: a.fmu_logging,
         log_sink: fmu_log_sink(a.fmu_logging, !a.no_fmu_warnings),
     };

@@ -413,7 +413,9 @@ fn log_fmi_calls_traces_the_calls() {
         "[controller] fmi2EnterInitializationMode()",
         "[plant] fmi2DoStep(currentCommunicationPoint=0.001",
         "[controller] fmi2SetReal(",
-        "[plant] fmi2Terminate()",
+        "[plant] fmi2Terminate() -> fmi2OK",
+        "[controller] fmi2ExitInitializationMode() -> fmi2OK",
+        "[plant] fmi2GetReal(vr=[",
     ] {
         assert!(e.contains(needle), "`{needle}` missing:\n{e}");
     }

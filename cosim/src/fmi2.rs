@@ -446,6 +446,15 @@ pub fn stderr_sink() -> LogSink {
     })
 }
 
+/// Receives one line per FMI call when call tracing is on ([`Instance::set_call_trace`]):
+/// `[instance] fmi2Xxx(arguments) -> status`, with the values read for `fmi2Get*`.
+pub type CallTrace = Arc<dyn Fn(&str) + Send + Sync>;
+
+/// A call trace that prints each line on standard error.
+pub fn stderr_trace() -> CallTrace {
+    Arc::new(|line: &str| eprintln!("{line}"))
+}
+
 /// A sink that drops everything.
 pub fn null_sink() -> LogSink {
     Arc::new(|_: &LogRecord<'_>| {})
@@ -760,6 +769,7 @@ pub struct Instance {
     callbacks: Box<Fmi2CallbackFunctions>,
     log: Arc<LogContext>,
     _strings: [CString; 3],
+    trace: Option<CallTrace>,
 }
 
 // SAFETY: FMI 2.0 lets an instance be used from any thread as long as calls on it are not
@@ -847,7 +857,14 @@ impl Instance {
             callbacks,
             log,
             _strings: [name, guid, resources],
+            trace: None,
         })
+    }
+
+    /// Traces every later call on this instance (`None` stops tracing). The trace costs a
+    /// branch per call when off; the text is only built when it is on.
+    pub fn set_call_trace(&mut self, trace: Option<CallTrace>) {
+        self.trace = trace;
     }
 
     /// The instance name.
@@ -890,6 +907,38 @@ impl Instance {
         }
         self.log.clear_problem();
         Ok(())
+    }
+
+    /// [`Instance::check`], and one trace line `[instance] function(args) -> status` when
+    /// tracing is on (`args` is only evaluated then).
+    fn traced(
+        &self,
+        function: &'static str,
+        raw: Fmi2Status,
+        args: impl FnOnce() -> String,
+    ) -> Result<Status, FmiError> {
+        self.traced_out(function, raw, args, String::new)
+    }
+
+    /// [`Instance::traced`] for calls that return values: the line ends with `: values`.
+    fn traced_out(
+        &self,
+        function: &'static str,
+        raw: Fmi2Status,
+        args: impl FnOnce() -> String,
+        out: impl FnOnce() -> String,
+    ) -> Result<Status, FmiError> {
+        if let Some(trace) = &self.trace {
+            let status = Status::from_raw(raw).map_or_else(|| raw.to_string(), |s| s.to_string());
+            let out = out();
+            let sep = if out.is_empty() { "" } else { ": " };
+            trace(&format!(
+                "[{}] {function}({}) -> {status}{sep}{out}",
+                self.name,
+                args()
+            ));
+        }
+        self.check(function, raw)
     }
 
     fn check(&self, function: &'static str, raw: Fmi2Status) -> Result<Status, FmiError> {
@@ -957,7 +1006,9 @@ impl Instance {
                 pointers.as_ptr(),
             )
         };
-        self.check(F, raw)
+        self.traced(F, raw, || {
+            format!("loggingOn={logging_on}, categories={categories:?}")
+        })
     }
 
     /// `fmi2SetupExperiment`; `None` means "not defined".
@@ -980,7 +1031,15 @@ impl Instance {
                 stop_time.unwrap_or(0.0),
             )
         };
-        self.check(F, raw)
+        self.traced(F, raw, || {
+            format!(
+                "toleranceDefined={}, tolerance={}, startTime={start_time}, stopTimeDefined={}, stopTime={}",
+                tolerance.is_some(),
+                tolerance.unwrap_or(0.0),
+                stop_time.is_some(),
+                stop_time.unwrap_or(0.0)
+            )
+        })
     }
 
     fn simple_call(
@@ -992,7 +1051,7 @@ impl Instance {
         // SAFETY: `f` is one of the table's `(fmi2Component) -> fmi2Status` functions and
         // the component is live.
         let raw = unsafe { f(self.component) };
-        self.check(function, raw)
+        self.traced(function, raw, String::new)
     }
 
     /// `fmi2EnterInitializationMode`.
@@ -1043,7 +1102,12 @@ impl Instance {
                 c_bool(no_set_fmu_state_prior),
             )
         };
-        self.check(F, raw)
+        self.traced(F, raw, || {
+            format!(
+                "currentCommunicationPoint={current_time}, communicationStepSize={step_size}, \
+                 noSetFMUStatePriorToCurrentPoint={no_set_fmu_state_prior}"
+            )
+        })
     }
 
     /// `fmi2GetReal` of `vrs` into `values` (equal lengths).
@@ -1055,7 +1119,7 @@ impl Instance {
         let raw = unsafe {
             (self.raw().get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
         };
-        self.check(F, raw)
+        self.traced_out(F, raw, || format!("vr={vrs:?}"), || format!("{values:?}"))
     }
 
     /// `fmi2GetInteger` of `vrs` into `values` (equal lengths).
@@ -1067,7 +1131,7 @@ impl Instance {
         let raw = unsafe {
             (self.raw().get_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
         };
-        self.check(F, raw)
+        self.traced_out(F, raw, || format!("vr={vrs:?}"), || format!("{values:?}"))
     }
 
     /// `fmi2GetBoolean` of `vrs` into `values` (equal lengths).
@@ -1080,7 +1144,7 @@ impl Instance {
         let raw = unsafe {
             (self.raw().get_boolean)(self.component, vrs.as_ptr(), vrs.len(), ints.as_mut_ptr())
         };
-        let status = self.check(F, raw)?;
+        let status = self.traced_out(F, raw, || format!("vr={vrs:?}"), || format!("{ints:?}"))?;
         for (v, i) in values.iter_mut().zip(&ints) {
             *v = *i != FMI2_FALSE;
         }
@@ -1101,7 +1165,7 @@ impl Instance {
                 pointers.as_mut_ptr(),
             )
         };
-        self.check(F, raw)?;
+        self.traced(F, raw, || format!("vr={vrs:?}"))?;
         pointers
             .iter()
             .map(|&p| {
@@ -1125,7 +1189,7 @@ impl Instance {
         let raw = unsafe {
             (self.raw().set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
         };
-        self.check(F, raw)
+        self.traced(F, raw, || format!("vr={vrs:?}, value={values:?}"))
     }
 
     /// `fmi2SetInteger` of `vrs` to `values` (equal lengths).
@@ -1137,7 +1201,7 @@ impl Instance {
         let raw = unsafe {
             (self.raw().set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
         };
-        self.check(F, raw)
+        self.traced(F, raw, || format!("vr={vrs:?}, value={values:?}"))
     }
 
     /// `fmi2SetBoolean` of `vrs` to `values` (equal lengths).
@@ -1150,7 +1214,7 @@ impl Instance {
         let raw = unsafe {
             (self.raw().set_boolean)(self.component, vrs.as_ptr(), vrs.len(), ints.as_ptr())
         };
-        self.check(F, raw)
+        self.traced(F, raw, || format!("vr={vrs:?}, value={values:?}"))
     }
 
     /// `fmi2SetString` of `vrs` to `values` (equal lengths, no NUL bytes).
@@ -1175,7 +1239,10 @@ impl Instance {
         let raw = unsafe {
             (self.raw().set_string)(self.component, vrs.as_ptr(), vrs.len(), pointers.as_ptr())
         };
-        self.check(F, raw)
+        self.traced(F, raw, || {
+            let v: Vec<&str> = values.iter().map(AsRef::as_ref).collect();
+            format!("vr={vrs:?}, value={v:?}")
+        })
     }
 
     /// `fmi2GetFMUstate` into a new state.
@@ -1186,7 +1253,7 @@ impl Instance {
         // SAFETY: `pointer` is a valid out-parameter holding NULL, which asks for a new
         // state.
         let raw = unsafe { (self.raw().get_fmu_state)(self.component, &mut pointer) };
-        self.check(F, raw)?;
+        self.traced(F, raw, String::new)?;
         if pointer.is_null() {
             return Err(self.error(F, FmiErrorKind::NullPointer));
         }
@@ -1204,7 +1271,7 @@ impl Instance {
         // SAFETY: the state was made by this instance and not freed (it is consumed by
         // free_fmu_state).
         let raw = unsafe { (self.raw().set_fmu_state)(self.component, state.pointer) };
-        self.check(F, raw)
+        self.traced(F, raw, String::new)
     }
 
     /// `fmi2FreeFMUstate`.
@@ -1216,7 +1283,7 @@ impl Instance {
         // SAFETY: the state was made by this instance and is freed exactly once (it is
         // consumed here).
         let raw = unsafe { (self.raw().free_fmu_state)(self.component, &mut pointer) };
-        self.check(F, raw)
+        self.traced(F, raw, String::new)
     }
 
     /// `fmi2SerializedFMUstateSize` then `fmi2SerializeFMUstate`.
@@ -1259,7 +1326,7 @@ impl Instance {
                 &mut pointer,
             )
         };
-        self.check(F, raw)?;
+        self.traced(F, raw, || format!("size={}", bytes.len()))?;
         if pointer.is_null() {
             return Err(self.error(F, FmiErrorKind::NullPointer));
         }
@@ -1351,7 +1418,7 @@ impl Instance {
         let mut value: Fmi2Status = FMI2_OK;
         // SAFETY: valid out-parameter.
         let raw = unsafe { (self.raw().get_status)(self.component, kind.as_raw(), &mut value) };
-        self.check(F, raw)?;
+        self.traced(F, raw, || format!("{kind:?}"))?;
         Status::from_raw(value).ok_or_else(|| self.error(F, FmiErrorKind::UnknownStatus(value)))
     }
 
@@ -1363,7 +1430,7 @@ impl Instance {
         // SAFETY: valid out-parameter.
         let raw =
             unsafe { (self.raw().get_real_status)(self.component, kind.as_raw(), &mut value) };
-        self.check(F, raw)?;
+        self.traced_out(F, raw, || format!("{kind:?}"), || value.to_string())?;
         Ok(value)
     }
 
@@ -1375,7 +1442,7 @@ impl Instance {
         // SAFETY: valid out-parameter.
         let raw =
             unsafe { (self.raw().get_integer_status)(self.component, kind.as_raw(), &mut value) };
-        self.check(F, raw)?;
+        self.traced_out(F, raw, || format!("{kind:?}"), || value.to_string())?;
         Ok(value)
     }
 
@@ -1387,7 +1454,7 @@ impl Instance {
         // SAFETY: valid out-parameter.
         let raw =
             unsafe { (self.raw().get_boolean_status)(self.component, kind.as_raw(), &mut value) };
-        self.check(F, raw)?;
+        self.traced_out(F, raw, || format!("{kind:?}"), || value.to_string())?;
         Ok(value != FMI2_FALSE)
     }
 
@@ -1399,7 +1466,7 @@ impl Instance {
         // SAFETY: valid out-parameter.
         let raw =
             unsafe { (self.raw().get_string_status)(self.component, kind.as_raw(), &mut value) };
-        self.check(F, raw)?;
+        self.traced(F, raw, || format!("{kind:?}"))?;
         if value.is_null() {
             return Err(self.error(F, FmiErrorKind::NullPointer));
         }

@@ -26,6 +26,8 @@ mod error;
 pub mod fmi2;
 pub mod fmu;
 pub mod master;
+pub mod order;
+mod plan;
 pub mod results;
 pub mod ssp;
 pub mod system;

@@ -90,10 +90,10 @@ use std::io;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use model_description::{BaseType, Causality};
-
 use crate::error::Error;
-use crate::fmi2::{self, FmiError, Instance, LogSink, Status, StatusKind};
+use crate::fmi2::{self, CallTrace, FmiError, Instance, LogSink, Status, StatusKind};
+pub use crate::order::dependency_levels;
+use crate::plan::{self, RecordGroup, Transfer};
 use crate::results::RowSink;
 use crate::system::{Binding, System, Value, VarRef};
 
@@ -208,8 +208,9 @@ impl Experiment {
 pub struct Options {
     /// The data-flow scheme.
     pub algorithm: Algorithm,
-    /// Print every FMI call the master makes, with its arguments and values, on stderr.
-    pub log_fmi_calls: bool,
+    /// Where to trace every FMI call the master makes, with its arguments, status and
+    /// values (e.g. [`fmi2::stderr_trace`]); `None`: no trace.
+    pub call_trace: Option<CallTrace>,
     /// `loggingOn` for `fmi2Instantiate` (the FMU's own debug messages).
     pub fmu_logging: bool,
     /// Where the FMUs' log messages go.
@@ -220,7 +221,7 @@ impl std::fmt::Debug for Options {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Options")
             .field("algorithm", &self.algorithm)
-            .field("log_fmi_calls", &self.log_fmi_calls)
+            .field("call_trace", &self.call_trace.is_some())
             .field("fmu_logging", &self.fmu_logging)
             .finish_non_exhaustive()
     }
@@ -230,7 +231,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             algorithm: Algorithm::GaussSeidel,
-            log_fmi_calls: false,
+            call_trace: None,
             fmu_logging: false,
             log_sink: fmi2::stderr_sink(),
         }
@@ -264,157 +265,6 @@ pub struct EndedByFmu {
     pub time: f64,
 }
 
-/// Values of one base type moved from one component to another at one dependency level.
-#[derive(Debug)]
-struct Transfer {
-    src: usize,
-    dst: usize,
-    kind: BaseType,
-    src_vrs: Vec<u32>,
-    dst_vrs: Vec<u32>,
-    real: Vec<f64>,
-    integer: Vec<i32>,
-    boolean: Vec<bool>,
-}
-
-/// The recorded columns of one component.
-#[derive(Debug)]
-struct RecordGroup {
-    component: usize,
-    real_vrs: Vec<u32>,
-    real_cols: Vec<usize>,
-    /// First column when `real_cols` is a contiguous run (then values go straight there).
-    real_start: Option<usize>,
-    real_buf: Vec<f64>,
-    int_vrs: Vec<u32>,
-    int_cols: Vec<usize>,
-    int_buf: Vec<i32>,
-    bool_vrs: Vec<u32>,
-    bool_cols: Vec<usize>,
-    bool_buf: Vec<bool>,
-    str_vrs: Vec<u32>,
-    /// Indices into the master's `strings` (the String columns in column order).
-    str_slots: Vec<usize>,
-}
-
-/// Which inputs of its own component each connection's start output depends on, and the
-/// resulting order: `Ok(level per connection)` (0 = reads an output that depends on no
-/// connected input), or `Err(cycle)` with the variables around an algebraic loop.
-pub fn dependency_levels(system: &System) -> Result<Vec<usize>, Vec<String>> {
-    let connections = system.connections();
-    // deps[c] = the connections whose end feeds the input that connection c's start
-    // output depends on.
-    let mut preds: Vec<Vec<usize>> = vec![Vec::new(); connections.len()];
-    let mut by_end: HashMap<VarRef, usize> = HashMap::new();
-    for (i, c) in connections.iter().enumerate() {
-        by_end.insert(c.end, i);
-    }
-    for (i, c) in connections.iter().enumerate() {
-        for input in output_dependencies(system, c.start) {
-            if let Some(&j) = by_end.get(&input) {
-                preds[i].push(j);
-            }
-        }
-    }
-    // Kahn's algorithm with levels.
-    let n = connections.len();
-    let mut level = vec![0usize; n];
-    let mut remaining: Vec<usize> = preds.iter().map(Vec::len).collect();
-    let mut succs: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for (i, p) in preds.iter().enumerate() {
-        for &j in p {
-            succs[j].push(i);
-        }
-    }
-    let mut ready: Vec<usize> = (0..n).filter(|&i| remaining[i] == 0).collect();
-    let mut done = 0;
-    while let Some(j) = ready.pop() {
-        done += 1;
-        for &i in &succs[j] {
-            level[i] = level[i].max(level[j] + 1);
-            remaining[i] -= 1;
-            if remaining[i] == 0 {
-                ready.push(i);
-            }
-        }
-    }
-    if done == n {
-        return Ok(level);
-    }
-    // Walk predecessors among the unfinished connections until one repeats.
-    let Some(start) = (0..n).find(|&i| remaining[i] > 0) else {
-        return Ok(level);
-    };
-    let mut path = vec![start];
-    let mut seen: HashMap<usize, usize> = HashMap::from([(start, 0)]);
-    let mut at = start;
-    let cycle = loop {
-        let Some(&next) = preds[at].iter().find(|&&j| remaining[j] > 0) else {
-            break path.clone();
-        };
-        if let Some(&pos) = seen.get(&next) {
-            break path[pos..].to_vec();
-        }
-        seen.insert(next, path.len());
-        path.push(next);
-        at = next;
-    };
-    // `cycle` runs against the data flow (each entry feeds the previous one); name it
-    // in flow order: start → end → (feedthrough) next start → ...
-    let mut names = Vec::new();
-    for &i in cycle.iter().rev() {
-        let c = &connections[i];
-        names.push(system.variable_name(c.start));
-        names.push(system.variable_name(c.end));
-    }
-    if let Some(first) = names.first().cloned() {
-        names.push(first);
-    }
-    Err(names)
-}
-
-/// The inputs of `output`'s component that `output` depends on directly
-/// (ModelStructure/Outputs; no `dependencies` attribute, or an output missing from the
-/// list, means all inputs: the safe assumption).
-fn output_dependencies(system: &System, output: VarRef) -> Vec<VarRef> {
-    let model = system.components()[output.component].model();
-    let inputs = || {
-        model
-            .model_variables
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| v.causality == Causality::Input)
-            .map(|(i, _)| VarRef {
-                component: output.component,
-                variable: i,
-            })
-            .collect::<Vec<_>>()
-    };
-    let index = output.variable + 1;
-    match model
-        .model_structure
-        .outputs
-        .iter()
-        .find(|u| usize::try_from(u.index).ok() == Some(index))
-    {
-        Some(unknown) => match &unknown.dependencies {
-            None => inputs(),
-            Some(list) => list
-                .iter()
-                .filter_map(|&d| {
-                    let i = usize::try_from(d).ok()?.checked_sub(1)?;
-                    let v = model.model_variables.get(i)?;
-                    (v.causality == Causality::Input).then_some(VarRef {
-                        component: output.component,
-                        variable: i,
-                    })
-                })
-                .collect(),
-        },
-        None => inputs(),
-    }
-}
-
 /// A master ready to run one experiment on instantiated components.
 pub struct Master {
     instances: Vec<Instance>,
@@ -428,7 +278,6 @@ pub struct Master {
     string_columns: Vec<usize>,
     strings: Vec<String>,
     algorithm: Algorithm,
-    log_calls: bool,
     algebraic_loop: Option<Vec<String>>,
     system_file: PathBuf,
     /// Per component, the value reference of each model variable (for bindings).
@@ -455,7 +304,7 @@ impl Master {
     /// instantiates the components. `columns` are the recorded variables (see
     /// [`System::default_columns`]).
     pub fn new(system: &System, columns: &[VarRef], options: &Options) -> Result<Master, Error> {
-        let levels = match dependency_levels(system) {
+        let (levels, algebraic_loop) = match dependency_levels(system) {
             Ok(levels) => (levels, None),
             Err(cycle) => match options.algorithm {
                 Algorithm::GaussSeidel => {
@@ -467,120 +316,19 @@ impl Master {
                 Algorithm::Jacobi => (vec![0; system.connections().len()], Some(cycle)),
             },
         };
-        let (levels, algebraic_loop) = levels;
-        // Group connections by (level, source, destination, base type), in that order.
-        let mut keyed: Vec<(usize, usize, usize, BaseType, usize)> = system
-            .connections()
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                (
-                    levels[i],
-                    c.start.component,
-                    c.end.component,
-                    system.variable(c.start).base_type(),
-                    i,
-                )
-            })
-            .collect();
-        keyed.sort();
-        let mut transfers: Vec<Transfer> = Vec::new();
-        let mut last_key = None;
-        for (level, src, dst, kind, i) in keyed {
-            let c = &system.connections()[i];
-            if last_key != Some((level, src, dst, kind)) {
-                transfers.push(Transfer {
-                    src,
-                    dst,
-                    kind,
-                    src_vrs: Vec::new(),
-                    dst_vrs: Vec::new(),
-                    real: Vec::new(),
-                    integer: Vec::new(),
-                    boolean: Vec::new(),
-                });
-                last_key = Some((level, src, dst, kind));
-            }
-            if let Some(t) = transfers.last_mut() {
-                t.src_vrs.push(system.variable(c.start).value_reference);
-                t.dst_vrs.push(system.variable(c.end).value_reference);
-            }
+        let transfers = plan::transfers(system, &levels);
+        let (records, names, string_columns) = plan::records(system, columns);
+        let mut row = vec![0.0; names.len() + 1];
+        for &j in &string_columns {
+            row[j + 1] = f64::NAN;
         }
-        for t in &mut transfers {
-            let n = t.src_vrs.len();
-            match t.kind {
-                BaseType::Real => t.real = vec![0.0; n],
-                BaseType::Integer => t.integer = vec![0; n],
-                BaseType::Boolean => t.boolean = vec![false; n],
-                BaseType::String => {}
-            }
-        }
-
-        let mut records: Vec<RecordGroup> = (0..system.components().len())
-            .map(|component| RecordGroup {
-                component,
-                real_vrs: Vec::new(),
-                real_cols: Vec::new(),
-                real_start: None,
-                real_buf: Vec::new(),
-                int_vrs: Vec::new(),
-                int_cols: Vec::new(),
-                int_buf: Vec::new(),
-                bool_vrs: Vec::new(),
-                bool_cols: Vec::new(),
-                bool_buf: Vec::new(),
-                str_vrs: Vec::new(),
-                str_slots: Vec::new(),
-            })
-            .collect();
-        let mut names = Vec::with_capacity(columns.len());
-        let mut string_columns = Vec::new();
-        for (j, &v) in columns.iter().enumerate() {
-            let var = system.variable(v);
-            let g = &mut records[v.component];
-            let col = j + 1;
-            match var.base_type() {
-                BaseType::Real => {
-                    g.real_vrs.push(var.value_reference);
-                    g.real_cols.push(col);
-                }
-                BaseType::Integer => {
-                    g.int_vrs.push(var.value_reference);
-                    g.int_cols.push(col);
-                }
-                BaseType::Boolean => {
-                    g.bool_vrs.push(var.value_reference);
-                    g.bool_cols.push(col);
-                }
-                BaseType::String => {
-                    g.str_vrs.push(var.value_reference);
-                    g.str_slots.push(string_columns.len());
-                    string_columns.push(j);
-                }
-            }
-            names.push(system.variable_name(v));
-        }
-        for g in &mut records {
-            let contiguous = g.real_cols.windows(2).all(|w| w[1] == w[0] + 1);
-            g.real_start = (contiguous && !g.real_cols.is_empty()).then(|| g.real_cols[0]);
-            g.real_buf = vec![0.0; g.real_vrs.len()];
-            g.int_buf = vec![0; g.int_vrs.len()];
-            g.bool_buf = vec![false; g.bool_vrs.len()];
-        }
-        records.retain(|g| {
-            !(g.real_vrs.is_empty()
-                && g.int_vrs.is_empty()
-                && g.bool_vrs.is_empty()
-                && g.str_vrs.is_empty())
-        });
-
         let mut instances = Vec::with_capacity(system.components().len());
         for c in system.components() {
-            instances.push(c.fmu.instantiate(
-                &c.name,
-                options.fmu_logging,
-                options.log_sink.clone(),
-            )?);
+            let mut inst =
+                c.fmu
+                    .instantiate(&c.name, options.fmu_logging, options.log_sink.clone())?;
+            inst.set_call_trace(options.call_trace.clone());
+            instances.push(inst);
         }
         Ok(Master {
             instances,
@@ -595,12 +343,11 @@ impl Master {
                 .collect(),
             transfers,
             records,
-            row: vec![0.0; names.len() + 1],
+            row,
             columns: names,
             strings: vec![String::new(); string_columns.len()],
             string_columns,
             algorithm: options.algorithm,
-            log_calls: options.log_fmi_calls,
             algebraic_loop,
             system_file: system.file().to_path_buf(),
             value_references: system
@@ -665,6 +412,7 @@ impl Master {
         }
     }
 
+    /// The standard's co-simulation algorithm (FMI 2.0, section 4.2.1) over the plan.
     fn run_inner(
         &mut self,
         experiment: &Experiment,
@@ -673,71 +421,13 @@ impl Master {
         progress: &mut dyn FnMut(u64, u64),
         rows: &mut u64,
     ) -> Result<(u64, Option<EndedByFmu>), Error> {
-        if experiment.last_step_is_shorter()
-            && let Some(i) = self.variable_steps.iter().position(|ok| !ok)
-        {
-            return Err(Error::Experiment {
-                message: format!(
-                    "instance `{}` cannot handle a variable communication step size, but \
-                     {} s from {} to {} is not a whole number of {} s steps",
-                    self.instances[i].name(),
-                    experiment.stop_time() - experiment.start_time(),
-                    experiment.start_time(),
-                    experiment.stop_time(),
-                    experiment.step_size()
-                ),
-            });
-        }
-        let (t0, stop) = (experiment.start_time(), experiment.stop_time());
-        for inst in &mut self.instances {
-            if self.log_calls {
-                eprintln!(
-                    "[{}] fmi2SetupExperiment(toleranceDefined=false, startTime={t0}, \
-                     stopTimeDefined=true, stopTime={stop})",
-                    inst.name()
-                );
-            }
-            inst.setup_experiment(None, t0, Some(stop))
-                .map_err(sim(None))?;
-        }
-        self.apply(bindings)?;
-        for i in 0..self.instances.len() {
-            self.log_simple(i, "fmi2EnterInitializationMode");
-            self.instances[i]
-                .enter_initialization_mode()
-                .map_err(sim(None))?;
-        }
-        self.exchange().map_err(sim(None))?;
-        for i in 0..self.instances.len() {
-            self.log_simple(i, "fmi2ExitInitializationMode");
-            self.instances[i]
-                .exit_initialization_mode()
-                .map_err(sim(None))?;
-        }
-        self.exchange().map_err(sim(Some(t0)))?;
-        self.record(t0, sink, rows)?;
-
+        self.check_step_sizes(experiment)?;
+        self.initialize(experiment, bindings)?;
+        self.record(experiment.start_time(), sink, rows)?;
         let n = experiment.steps();
         for k in 0..n {
-            let t = experiment.time(k);
-            let h = experiment.time(k + 1) - t;
-            let mut ended: Option<EndedByFmu> = None;
-            for inst in &mut self.instances {
-                if self.log_calls {
-                    eprintln!(
-                        "[{}] fmi2DoStep(currentCommunicationPoint={t}, \
-                         communicationStepSize={h}, noSetFMUStatePriorToCurrentPoint=true)",
-                        inst.name()
-                    );
-                }
-                if let Some(end) = step(inst, t, h).map_err(sim(Some(t)))? {
-                    // The earliest end wins when several FMUs end in the same step.
-                    if ended.as_ref().is_none_or(|e| end.time < e.time) {
-                        ended = Some(end);
-                    }
-                }
-            }
-            if let Some(end) = ended {
+            let (t, t_next) = (experiment.time(k), experiment.time(k + 1));
+            if let Some(end) = self.step_all(t, t_next - t)? {
                 // The FMU that ended is in "stepFailed": its inputs may not be set, but
                 // its outputs may be read. So no exchange: the last row holds every
                 // output after the step and the inputs held over it.
@@ -748,7 +438,6 @@ impl Master {
                 self.terminate_all(end.time)?;
                 return Ok((k + 1, Some(end)));
             }
-            let t_next = experiment.time(k + 1);
             self.exchange().map_err(sim(Some(t_next)))?;
             self.record(t_next, sink, rows)?;
             if k & 0xff == 0xff {
@@ -756,22 +445,66 @@ impl Master {
             }
         }
         progress(n, n);
-        self.terminate_all(stop)?;
+        self.terminate_all(experiment.stop_time())?;
         Ok((n, None))
     }
 
-    fn terminate_all(&mut self, time: f64) -> Result<(), Error> {
-        for i in 0..self.instances.len() {
-            self.log_simple(i, "fmi2Terminate");
-            self.instances[i].terminate().map_err(sim(Some(time)))?;
+    /// A shorter last step needs every FMU to accept variable step sizes.
+    fn check_step_sizes(&self, experiment: &Experiment) -> Result<(), Error> {
+        match self.variable_steps.iter().position(|ok| !ok) {
+            Some(i) if experiment.last_step_is_shorter() => Err(Error::Experiment {
+                message: format!(
+                    "instance `{}` cannot handle a variable communication step size, but \
+                     {} s from {} to {} is not a whole number of {} s steps",
+                    self.instances[i].name(),
+                    experiment.stop_time() - experiment.start_time(),
+                    experiment.start_time(),
+                    experiment.stop_time(),
+                    experiment.step_size()
+                ),
+            }),
+            _ => Ok(()),
         }
-        Ok(())
     }
 
-    fn log_simple(&self, i: usize, function: &str) {
-        if self.log_calls {
-            eprintln!("[{}] {function}()", self.instances[i].name());
+    /// Set-up, parameters, one exchange in Initialization Mode so that every component
+    /// leaves it with consistent inputs, then the exchange at the start time.
+    fn initialize(&mut self, experiment: &Experiment, bindings: &[Binding]) -> Result<(), Error> {
+        let (t0, stop) = (experiment.start_time(), experiment.stop_time());
+        for inst in &mut self.instances {
+            inst.setup_experiment(None, t0, Some(stop))
+                .map_err(sim(None))?;
         }
+        self.apply(bindings)?;
+        for inst in &mut self.instances {
+            inst.enter_initialization_mode().map_err(sim(None))?;
+        }
+        self.exchange().map_err(sim(None))?;
+        for inst in &mut self.instances {
+            inst.exit_initialization_mode().map_err(sim(None))?;
+        }
+        self.exchange().map_err(sim(Some(t0)))
+    }
+
+    /// `fmi2DoStep` of every component from `t` over `h`, in system order; `Some` when an
+    /// FMU ended the simulation (the earliest end when several did).
+    fn step_all(&mut self, t: f64, h: f64) -> Result<Option<EndedByFmu>, Error> {
+        let mut ended: Option<EndedByFmu> = None;
+        for inst in &mut self.instances {
+            if let Some(end) = step(inst, t, h).map_err(sim(Some(t)))?
+                && ended.as_ref().is_none_or(|e| end.time < e.time)
+            {
+                ended = Some(end);
+            }
+        }
+        Ok(ended)
+    }
+
+    fn terminate_all(&mut self, time: f64) -> Result<(), Error> {
+        for inst in &mut self.instances {
+            inst.terminate().map_err(sim(Some(time)))?;
+        }
+        Ok(())
     }
 
     /// Sets the bindings, one call per variable (so an FMU's refusal names the setting),
@@ -789,9 +522,6 @@ impl Master {
             let Some(inst) = self.instances.get_mut(b.target.component) else {
                 continue;
             };
-            if self.log_calls {
-                eprintln!("[{}] fmi2Set*(vr=[{vr}], value=[{}])", inst.name(), b.value);
-            }
             let result = match &b.value {
                 Value::Real(x) => inst.set_real(&[vr], &[*x]),
                 Value::Integer(x) => inst.set_integer(&[vr], &[*x]),
@@ -815,16 +545,16 @@ impl Master {
         match self.algorithm {
             Algorithm::GaussSeidel => {
                 for t in &mut self.transfers {
-                    get(&self.instances[t.src], t, self.log_calls)?;
-                    set(&mut self.instances[t.dst], t, self.log_calls)?;
+                    t.get(&self.instances)?;
+                    t.set(&mut self.instances)?;
                 }
             }
             Algorithm::Jacobi => {
                 for t in &mut self.transfers {
-                    get(&self.instances[t.src], t, self.log_calls)?;
+                    t.get(&self.instances)?;
                 }
-                for t in &mut self.transfers {
-                    set(&mut self.instances[t.dst], t, self.log_calls)?;
+                for t in &self.transfers {
+                    t.set(&mut self.instances)?;
                 }
             }
         }
@@ -835,53 +565,12 @@ impl Master {
     fn record(&mut self, time: f64, sink: &mut dyn RowSink, rows: &mut u64) -> Result<(), Error> {
         self.row[0] = time;
         for g in &mut self.records {
-            let inst = &self.instances[g.component];
-            if !g.real_vrs.is_empty() {
-                match g.real_start {
-                    Some(s) => {
-                        let end = s + g.real_vrs.len();
-                        inst.get_real(&g.real_vrs, &mut self.row[s..end])
-                            .map_err(sim(Some(time)))?;
-                    }
-                    None => {
-                        inst.get_real(&g.real_vrs, &mut g.real_buf)
-                            .map_err(sim(Some(time)))?;
-                        for (&c, &v) in g.real_cols.iter().zip(&g.real_buf) {
-                            self.row[c] = v;
-                        }
-                    }
-                }
-            }
-            if !g.int_vrs.is_empty() {
-                inst.get_integer(&g.int_vrs, &mut g.int_buf)
-                    .map_err(sim(Some(time)))?;
-                for (&c, &v) in g.int_cols.iter().zip(&g.int_buf) {
-                    self.row[c] = f64::from(v);
-                }
-            }
-            if !g.bool_vrs.is_empty() {
-                inst.get_boolean(&g.bool_vrs, &mut g.bool_buf)
-                    .map_err(sim(Some(time)))?;
-                for (&c, &v) in g.bool_cols.iter().zip(&g.bool_buf) {
-                    self.row[c] = if v { 1.0 } else { 0.0 };
-                }
-            }
-            if !g.str_vrs.is_empty() {
-                let values = inst.get_string(&g.str_vrs).map_err(sim(Some(time)))?;
-                for (&slot, v) in g.str_slots.iter().zip(values) {
-                    self.strings[slot] = v;
-                }
-            }
-        }
-        if self.log_calls {
-            eprintln!("[master] record t={time}: {:?}", &self.row[1..]);
+            g.read(&self.instances, &mut self.row, &mut self.strings)
+                .map_err(sim(Some(time)))?;
         }
         let written = if self.string_columns.is_empty() {
             sink.row(&self.row)
         } else {
-            for &j in &self.string_columns {
-                self.row[j + 1] = f64::NAN;
-            }
             sink.row_with_strings(&self.row, &self.strings)
         };
         written.map_err(|e| self.sink_error(e))?;
@@ -929,86 +618,6 @@ fn step(inst: &mut Instance, t: f64, h: f64) -> Result<Option<EndedByFmu>, FmiEr
         }
         Err(e) => Err(e),
     }
-}
-
-fn get(inst: &Instance, t: &mut Transfer, log: bool) -> Result<(), FmiError> {
-    match t.kind {
-        BaseType::Real => {
-            inst.get_real(&t.src_vrs, &mut t.real)?;
-            if log {
-                eprintln!(
-                    "[{}] fmi2GetReal(vr={:?}) -> {:?}",
-                    inst.name(),
-                    t.src_vrs,
-                    t.real
-                );
-            }
-        }
-        BaseType::Integer => {
-            inst.get_integer(&t.src_vrs, &mut t.integer)?;
-            if log {
-                eprintln!(
-                    "[{}] fmi2GetInteger(vr={:?}) -> {:?}",
-                    inst.name(),
-                    t.src_vrs,
-                    t.integer
-                );
-            }
-        }
-        BaseType::Boolean => {
-            inst.get_boolean(&t.src_vrs, &mut t.boolean)?;
-            if log {
-                eprintln!(
-                    "[{}] fmi2GetBoolean(vr={:?}) -> {:?}",
-                    inst.name(),
-                    t.src_vrs,
-                    t.boolean
-                );
-            }
-        }
-        BaseType::String => {}
-    }
-    Ok(())
-}
-
-fn set(inst: &mut Instance, t: &Transfer, log: bool) -> Result<(), FmiError> {
-    match t.kind {
-        BaseType::Real => {
-            if log {
-                eprintln!(
-                    "[{}] fmi2SetReal(vr={:?}, {:?})",
-                    inst.name(),
-                    t.dst_vrs,
-                    t.real
-                );
-            }
-            inst.set_real(&t.dst_vrs, &t.real)?;
-        }
-        BaseType::Integer => {
-            if log {
-                eprintln!(
-                    "[{}] fmi2SetInteger(vr={:?}, {:?})",
-                    inst.name(),
-                    t.dst_vrs,
-                    t.integer
-                );
-            }
-            inst.set_integer(&t.dst_vrs, &t.integer)?;
-        }
-        BaseType::Boolean => {
-            if log {
-                eprintln!(
-                    "[{}] fmi2SetBoolean(vr={:?}, {:?})",
-                    inst.name(),
-                    t.dst_vrs,
-                    t.boolean
-                );
-            }
-            inst.set_boolean(&t.dst_vrs, &t.boolean)?;
-        }
-        BaseType::String => {}
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -1,0 +1,239 @@
+//! The master's plan, made once before a run so that the step loop does no lookup and no
+//! allocation: value-reference arrays and buffers for every group of connections
+//! ([`Transfer`]: one `fmi2Get*` and one `fmi2Set*` per group) and for every group of
+//! recorded columns ([`RecordGroup`]: one `fmi2Get*` per group and row).
+
+use model_description::BaseType;
+
+use crate::fmi2::{FmiError, Instance};
+use crate::system::{System, VarRef};
+
+/// Values of one base type, as an FMI call reads or writes them.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Buffer {
+    Real(Vec<f64>),
+    Integer(Vec<i32>),
+    Boolean(Vec<bool>),
+    String(Vec<String>),
+}
+
+impl Buffer {
+    fn new(kind: BaseType, n: usize) -> Buffer {
+        match kind {
+            BaseType::Real => Buffer::Real(vec![0.0; n]),
+            BaseType::Integer => Buffer::Integer(vec![0; n]),
+            BaseType::Boolean => Buffer::Boolean(vec![false; n]),
+            BaseType::String => Buffer::String(vec![String::new(); n]),
+        }
+    }
+
+    /// `fmi2Get*` of `vrs` into the buffer.
+    fn get(&mut self, inst: &Instance, vrs: &[u32]) -> Result<(), FmiError> {
+        match self {
+            Buffer::Real(v) => inst.get_real(vrs, v).map(drop),
+            Buffer::Integer(v) => inst.get_integer(vrs, v).map(drop),
+            Buffer::Boolean(v) => inst.get_boolean(vrs, v).map(drop),
+            Buffer::String(v) => {
+                *v = inst.get_string(vrs)?;
+                Ok(())
+            }
+        }
+    }
+
+    /// `fmi2Set*` of `vrs` from the buffer.
+    fn set(&self, inst: &mut Instance, vrs: &[u32]) -> Result<(), FmiError> {
+        match self {
+            Buffer::Real(v) => inst.set_real(vrs, v),
+            Buffer::Integer(v) => inst.set_integer(vrs, v),
+            Buffer::Boolean(v) => inst.set_boolean(vrs, v),
+            Buffer::String(v) => inst.set_string(vrs, v),
+        }
+        .map(drop)
+    }
+}
+
+/// The connections from one component to another, of one base type, at one dependency
+/// level: what one exchange moves with one get and one set.
+#[derive(Debug)]
+pub(crate) struct Transfer {
+    pub src: usize,
+    pub dst: usize,
+    src_vrs: Vec<u32>,
+    dst_vrs: Vec<u32>,
+    buffer: Buffer,
+}
+
+impl Transfer {
+    /// Reads the source outputs.
+    pub fn get(&mut self, instances: &[Instance]) -> Result<(), FmiError> {
+        self.buffer.get(&instances[self.src], &self.src_vrs)
+    }
+
+    /// Writes them to the destination inputs.
+    pub fn set(&self, instances: &mut [Instance]) -> Result<(), FmiError> {
+        self.buffer.set(&mut instances[self.dst], &self.dst_vrs)
+    }
+}
+
+/// Groups the system's connections by (dependency level, source, destination, base type),
+/// in that order, so that a Gauss–Seidel exchange in plan order respects the levels.
+pub(crate) fn transfers(system: &System, levels: &[usize]) -> Vec<Transfer> {
+    let mut keyed: Vec<(usize, usize, usize, BaseType, usize)> = system
+        .connections()
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let kind = system.variable(c.start).base_type();
+            (levels[i], c.start.component, c.end.component, kind, i)
+        })
+        .collect();
+    keyed.sort();
+    let mut out: Vec<(BaseType, Transfer)> = Vec::new();
+    let mut last_key = None;
+    for (level, src, dst, kind, i) in keyed {
+        let c = &system.connections()[i];
+        if last_key != Some((level, src, dst, kind)) {
+            out.push((
+                kind,
+                Transfer {
+                    src,
+                    dst,
+                    src_vrs: Vec::new(),
+                    dst_vrs: Vec::new(),
+                    buffer: Buffer::Real(Vec::new()),
+                },
+            ));
+            last_key = Some((level, src, dst, kind));
+        }
+        if let Some((_, t)) = out.last_mut() {
+            t.src_vrs.push(system.variable(c.start).value_reference);
+            t.dst_vrs.push(system.variable(c.end).value_reference);
+        }
+    }
+    out.into_iter()
+        .map(|(kind, mut t)| {
+            t.buffer = Buffer::new(kind, t.src_vrs.len());
+            t
+        })
+        .collect()
+}
+
+/// The recorded columns of one component and one base type.
+#[derive(Debug)]
+pub(crate) struct RecordGroup {
+    component: usize,
+    vrs: Vec<u32>,
+    /// Per value: its place in the row (`time` is 0), or for Strings its index among the
+    /// String columns.
+    places: Vec<usize>,
+    /// For Reals whose places are one contiguous run: the first, so values go straight
+    /// into the row.
+    direct: Option<usize>,
+    buffer: Buffer,
+}
+
+/// The recorded columns as groups, the column names (without `time`), and the indices
+/// (into the names) of the String columns.
+pub(crate) fn records(
+    system: &System,
+    columns: &[VarRef],
+) -> (Vec<RecordGroup>, Vec<String>, Vec<usize>) {
+    let mut groups: Vec<(BaseType, RecordGroup)> = Vec::new();
+    let mut names = Vec::with_capacity(columns.len());
+    let mut string_columns = Vec::new();
+    for (j, &v) in columns.iter().enumerate() {
+        let var = system.variable(v);
+        let kind = var.base_type();
+        let place = if kind == BaseType::String {
+            string_columns.push(j);
+            string_columns.len() - 1
+        } else {
+            j + 1
+        };
+        let g = match groups
+            .iter_mut()
+            .position(|(k, g)| *k == kind && g.component == v.component)
+        {
+            Some(i) => &mut groups[i].1,
+            None => {
+                groups.push((
+                    kind,
+                    RecordGroup {
+                        component: v.component,
+                        vrs: Vec::new(),
+                        places: Vec::new(),
+                        direct: None,
+                        buffer: Buffer::Real(Vec::new()),
+                    },
+                ));
+                &mut groups.last_mut().expect("just pushed").1
+            }
+        };
+        g.vrs.push(var.value_reference);
+        g.places.push(place);
+        names.push(system.variable_name(v));
+    }
+    // Components in system order, then Real, Integer, Boolean, String: the order of the
+    // calls at each row.
+    groups.sort_by_key(|(kind, g)| (g.component, type_rank(*kind)));
+    let groups = groups
+        .into_iter()
+        .map(|(kind, mut g)| {
+            let contiguous = g.places.windows(2).all(|w| w[1] == w[0] + 1);
+            g.direct = (kind == BaseType::Real && contiguous).then(|| g.places[0]);
+            g.buffer = Buffer::new(kind, g.vrs.len());
+            g
+        })
+        .collect();
+    (groups, names, string_columns)
+}
+
+fn type_rank(kind: BaseType) -> u8 {
+    match kind {
+        BaseType::Real => 0,
+        BaseType::Integer => 1,
+        BaseType::Boolean => 2,
+        BaseType::String => 3,
+    }
+}
+
+impl RecordGroup {
+    /// Reads this group's values into `row` (numbers; Integers and Booleans as exact
+    /// `f64`, Booleans as 0 and 1) or `strings`.
+    pub fn read(
+        &mut self,
+        instances: &[Instance],
+        row: &mut [f64],
+        strings: &mut [String],
+    ) -> Result<(), FmiError> {
+        let inst = &instances[self.component];
+        if let (Some(start), Buffer::Real(_)) = (self.direct, &self.buffer) {
+            let end = start + self.vrs.len();
+            return inst.get_real(&self.vrs, &mut row[start..end]).map(drop);
+        }
+        self.buffer.get(inst, &self.vrs)?;
+        match &mut self.buffer {
+            Buffer::Real(v) => {
+                for (&p, &x) in self.places.iter().zip(v.iter()) {
+                    row[p] = x;
+                }
+            }
+            Buffer::Integer(v) => {
+                for (&p, &x) in self.places.iter().zip(v.iter()) {
+                    row[p] = f64::from(x);
+                }
+            }
+            Buffer::Boolean(v) => {
+                for (&p, &x) in self.places.iter().zip(v.iter()) {
+                    row[p] = if x { 1.0 } else { 0.0 };
+                }
+            }
+            Buffer::String(v) => {
+                for (&p, x) in self.places.iter().zip(v.iter_mut()) {
+                    std::mem::swap(&mut strings[p], x);
+                }
+            }
+        }
+        Ok(())
+    }
+}
