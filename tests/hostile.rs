@@ -554,3 +554,26 @@ fn replace_all(bytes: &[u8], from: &[u8], to: &[u8]) -> Vec<u8> {
     }
     out
 }
+
+#[test]
+fn deeply_nested_model_description_is_refused_with_its_line() {
+    // 150 000 nested elements (1.5 MB) once overflowed the stack when the tree was dropped.
+    let scratch = Scratch::new();
+    let xml = format!("{}{}", "<a>".repeat(150_000), "</a>".repeat(150_000));
+    support::write_zip(
+        &scratch.path().join("deep.fmu"),
+        &[Entry::File("modelDescription.xml", xml.as_bytes())],
+    );
+    let error = Fmu::open_with(
+        &scratch.path().join("deep.fmu"),
+        &scratch.options(1 << 30, 100),
+    )
+    .expect_err("too deep");
+    let text = error.to_string();
+    assert!(
+        text.contains("deep.fmu/modelDescription.xml:1:")
+            && text.contains("nest deeper than 256 levels"),
+        "{text}"
+    );
+    assert_nothing_left(&scratch, "deep.fmu");
+}

@@ -1,7 +1,7 @@
 //! Reading SSP 1.0 system descriptions: `.ssd` files (`SystemStructureDescription`) and
-//! `.ssv` parameter sets, parsed with quick-xml into plain structs that still know the line
-//! of every element, so that [`crate::system`] can point at the element at fault when it
-//! checks them against the FMUs.
+//! `.ssv` parameter sets, parsed with the project's one XML tree ([`model_description::dom`])
+//! into plain structs that still know the line of every element, so that [`crate::system`]
+//! can point at the element at fault when it checks them against the FMUs.
 //!
 //! What is read: the top-level `ssd:System` with its `ssd:Elements/ssd:Component`s (name,
 //! source, type, implementation, connectors), `ssd:Connections`, `ssd:ParameterBindings`
@@ -14,40 +14,9 @@
 
 use std::path::{Path, PathBuf};
 
-use quick_xml::Reader;
-use quick_xml::events::{BytesStart, Event};
+use model_description::dom::{self, Element};
 
 use crate::error::Error;
-
-/// One XML element, with local names and the 1-based line of its start tag.
-#[derive(Debug, Clone)]
-pub(crate) struct Element {
-    pub name: String,
-    pub attrs: Vec<(String, String)>,
-    pub children: Vec<Element>,
-    pub line: usize,
-}
-
-impl Element {
-    pub fn attr(&self, name: &str) -> Option<&str> {
-        self.attrs
-            .iter()
-            .find(|(k, _)| k == name)
-            .map(|(_, v)| v.as_str())
-    }
-
-    pub fn child(&self, name: &str) -> Option<&Element> {
-        self.children.iter().find(|c| c.name == name)
-    }
-
-    pub fn children_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
-        self.children.iter().filter(move |c| c.name == name)
-    }
-}
-
-fn line_of(starts: &[usize], offset: usize) -> usize {
-    starts.partition_point(|&s| s <= offset).max(1)
-}
 
 fn xml_error(file: &Path, line: usize, message: String) -> Error {
     Error::System {
@@ -57,101 +26,13 @@ fn xml_error(file: &Path, line: usize, message: String) -> Error {
     }
 }
 
-/// Parses a whole XML document into its root element. `file` names it in errors.
+/// Parses a whole XML document into its root element with the project's one line-tracking
+/// XML tree ([`model_description::dom`]). `file` names it in errors.
 pub(crate) fn parse_xml(text: &str, file: &Path) -> Result<Element, Error> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut starts = vec![0];
-    starts.extend(
-        text.bytes()
-            .enumerate()
-            .filter(|(_, b)| *b == b'\n')
-            .map(|(i, _)| i + 1),
-    );
-    let mut reader = Reader::from_str(text);
-    reader.config_mut().trim_text(false);
-    let mut stack: Vec<Element> = Vec::new();
-    loop {
-        let pos = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
-        let line = line_of(&starts, pos);
-        let event = reader.read_event().map_err(|e| {
-            let at = usize::try_from(reader.error_position()).unwrap_or(pos);
-            xml_error(file, line_of(&starts, at), format!("malformed XML: {e}"))
-        })?;
-        match event {
-            Event::Start(start) => stack.push(element(&start, &reader, file, line)?),
-            Event::Empty(start) => {
-                let e = element(&start, &reader, file, line)?;
-                match stack.last_mut() {
-                    Some(parent) => parent.children.push(e),
-                    None => return Ok(e),
-                }
-            }
-            Event::End(_) => {
-                // quick-xml checks that end names match their start tags.
-                let Some(done) = stack.pop() else {
-                    return Err(xml_error(file, line, "unexpected end tag".to_owned()));
-                };
-                match stack.last_mut() {
-                    Some(parent) => parent.children.push(done),
-                    None => return Ok(done),
-                }
-            }
-            Event::Eof => {
-                return Err(xml_error(
-                    file,
-                    line,
-                    match stack.last() {
-                        Some(open) => format!(
-                            "element <{}> opened on line {} is not closed",
-                            open.name, open.line
-                        ),
-                        None => "the document has no root element".to_owned(),
-                    },
-                ));
-            }
-            _ => {}
-        }
-    }
-}
-
-fn element(
-    start: &BytesStart<'_>,
-    reader: &Reader<&[u8]>,
-    file: &Path,
-    line: usize,
-) -> Result<Element, Error> {
-    let name = String::from_utf8_lossy(start.local_name().as_ref()).into_owned();
-    let mut attrs = Vec::new();
-    for attr in start.attributes() {
-        let attr = attr.map_err(|e| {
-            xml_error(
-                file,
-                line,
-                format!("malformed XML: bad attribute in <{name}>: {e}"),
-            )
-        })?;
-        let key = attr.key;
-        if key.as_ref() == b"xmlns" || key.prefix().is_some_and(|p| p.as_ref() == b"xmlns") {
-            continue;
-        }
-        let key_name = String::from_utf8_lossy(key.local_name().as_ref()).into_owned();
-        let value = attr
-            .decode_and_unescape_value(reader.decoder())
-            .map_err(|e| {
-                xml_error(
-                    file,
-                    line,
-                    format!("malformed XML: attribute {key_name} of <{name}>: {e}"),
-                )
-            })?
-            .into_owned();
-        attrs.push((key_name, value));
-    }
-    Ok(Element {
-        name,
-        attrs,
-        children: Vec::new(),
-        line,
+    dom::parse(text).map_err(|e| Error::System {
+        file: file.to_path_buf(),
+        line: e.line,
+        message: e.message,
     })
 }
 
@@ -270,7 +151,7 @@ pub struct SystemDescription {
 }
 
 fn required<'a>(e: &'a Element, attr: &str, file: &Path) -> Result<&'a str, Error> {
-    e.attr(attr).ok_or_else(|| {
+    e.value(attr).ok_or_else(|| {
         xml_error(
             file,
             e.line,
@@ -280,7 +161,7 @@ fn required<'a>(e: &'a Element, attr: &str, file: &Path) -> Result<&'a str, Erro
 }
 
 fn number(e: &Element, attr: &str, file: &Path) -> Result<Option<f64>, Error> {
-    match e.attr(attr) {
+    match e.value(attr) {
         None => Ok(None),
         Some(text) => text.trim().parse::<f64>().map(Some).map_err(|_| {
             xml_error(
@@ -315,7 +196,7 @@ pub fn parse_ssd(text: &str, file: &Path) -> Result<SystemDescription, Error> {
             ),
         ));
     }
-    if let Some(version) = root.attr("version")
+    if let Some(version) = root.value("version")
         && !version.trim().starts_with("1.")
     {
         return Err(xml_error(
@@ -332,8 +213,8 @@ pub fn parse_ssd(text: &str, file: &Path) -> Result<SystemDescription, Error> {
         )
     })?;
     let name = system
-        .attr("name")
-        .or_else(|| root.attr("name"))
+        .value("name")
+        .or_else(|| root.value("name"))
         .unwrap_or("system")
         .to_owned();
     let mut components = Vec::new();
@@ -348,7 +229,7 @@ pub fn parse_ssd(text: &str, file: &Path) -> Result<SystemDescription, Error> {
                         format!(
                             "nested system `{}`: this master runs flat systems only; move its \
                              components into the top-level system",
-                            e.attr("name").unwrap_or("?")
+                            e.value("name").unwrap_or("?")
                         ),
                     ));
                 }
@@ -400,7 +281,7 @@ const FMU_MIME: &str = "application/x-fmu-sharedlibrary";
 fn component(e: &Element, file: &Path) -> Result<ComponentDescription, Error> {
     let name = required(e, "name", file)?.to_owned();
     let source = required(e, "source", file)?.to_owned();
-    let mime_type = e.attr("type").unwrap_or(FMU_MIME).to_owned();
+    let mime_type = e.value("type").unwrap_or(FMU_MIME).to_owned();
     if mime_type != FMU_MIME {
         return Err(xml_error(
             file,
@@ -411,7 +292,7 @@ fn component(e: &Element, file: &Path) -> Result<ComponentDescription, Error> {
             ),
         ));
     }
-    if e.attr("implementation") == Some("ModelExchange") {
+    if e.value("implementation") == Some("ModelExchange") {
         return Err(xml_error(
             file,
             e.line,
@@ -464,18 +345,18 @@ fn connection(c: &Element, file: &Path) -> Result<ConnectionDescription, Error> 
             format!(
                 "connection {}.{} → {}.{}: <{}> is not supported; connections pass values \
                  unchanged",
-                c.attr("startElement").unwrap_or(""),
-                c.attr("startConnector").unwrap_or("?"),
-                c.attr("endElement").unwrap_or(""),
-                c.attr("endConnector").unwrap_or("?"),
+                c.value("startElement").unwrap_or(""),
+                c.value("startConnector").unwrap_or("?"),
+                c.value("endElement").unwrap_or(""),
+                c.value("endConnector").unwrap_or("?"),
                 t.name
             ),
         ));
     }
     Ok(ConnectionDescription {
-        start_element: c.attr("startElement").map(str::to_owned),
+        start_element: c.value("startElement").map(str::to_owned),
         start_connector: required(c, "startConnector", file)?.to_owned(),
-        end_element: c.attr("endElement").map(str::to_owned),
+        end_element: c.value("endElement").map(str::to_owned),
         end_connector: required(c, "endConnector", file)?.to_owned(),
         line: c.line,
     })
@@ -487,7 +368,7 @@ fn bindings(owner: &Element, file: &Path) -> Result<Vec<ParameterBinding>, Error
         return Ok(out);
     };
     for b in list.children_named("ParameterBinding") {
-        if let Some(t) = b.attr("type")
+        if let Some(t) = b.value("type")
             && t != "application/x-ssp-parameter-set"
         {
             return Err(xml_error(
@@ -508,8 +389,8 @@ fn bindings(owner: &Element, file: &Path) -> Result<Vec<ParameterBinding>, Error
                     .to_owned(),
             ));
         }
-        let source = b.attr("source").map(str::to_owned);
-        let source_base_component = match b.attr("sourceBase") {
+        let source = b.value("source").map(str::to_owned);
+        let source_base_component = match b.value("sourceBase") {
             None | Some("SSD") => false,
             Some("component") => true,
             Some(other) => {
@@ -540,7 +421,7 @@ fn bindings(owner: &Element, file: &Path) -> Result<Vec<ParameterBinding>, Error
             ));
         }
         out.push(ParameterBinding {
-            prefix: b.attr("prefix").map(str::to_owned),
+            prefix: b.value("prefix").map(str::to_owned),
             source,
             source_base_component,
             parameters,
@@ -581,7 +462,7 @@ fn parameter_set(set: &Element, file: &Path) -> Result<Vec<Parameter>, Error> {
         let value = match v.name.as_str() {
             "Real" => ParameterValue::Real {
                 value: text.trim().parse().map_err(|_| bad("a number"))?,
-                unit: v.attr("unit").map(str::to_owned),
+                unit: v.value("unit").map(str::to_owned),
             },
             "Integer" => {
                 ParameterValue::Integer(text.trim().parse().map_err(|_| bad("an integer"))?)
@@ -767,7 +648,19 @@ mod tests {
         );
         let broken = SSD.replace("</ssd:Elements>", "");
         let e = parse_ssd(&broken, Path::new("x.ssd")).expect_err("malformed");
-        assert!(e.to_string().contains("malformed XML"), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("x.ssd:6: element <ssd:Elements> is not closed"),
+            "{e}"
+        );
+        // Deep nesting is refused with its line, not a stack overflow.
+        let deep = format!("<a>{}{}</a>", "<b>".repeat(150_000), "</b>".repeat(150_000));
+        let e = parse_ssd(&deep, Path::new("deep.ssd")).expect_err("too deep");
+        assert!(
+            e.to_string()
+                .starts_with("deep.ssd:1: elements nest deeper than 256 levels"),
+            "{e}"
+        );
         let bad_number = SSD.replace("stopTime=\"3.5\"", "stopTime=\"soon\"");
         let e = parse_ssd(&bad_number, Path::new("x.ssd")).expect_err("bad number");
         assert!(

@@ -1,21 +1,31 @@
 //! Well-formedness pass: quick-xml events → a small element tree that remembers the line of
 //! every element and attribute, so that both syntax and semantic errors can point at a line.
+//!
+//! The one line-tracking XML tree of the project: the modelDescription reader and the SSP
+//! reader (`cosim::ssp`) both parse with [`parse`]. Elements nest at most [`MAX_DEPTH`]
+//! levels: no real modelDescription or SSD comes near it, and a hostile file of 10^5 nested
+//! tags is refused with its line instead of overflowing the stack.
 
 use crate::Error;
 use quick_xml::Reader;
 use quick_xml::events::attributes::AttrError;
 use quick_xml::events::{BytesStart, Event};
 
+/// How deep elements may nest.
+pub const MAX_DEPTH: usize = 256;
+
+/// One attribute, with the line it is on.
 #[derive(Debug, Clone)]
-pub(crate) struct Attr {
+pub struct Attr {
     /// Local name; namespaced attributes (`xmlns:*`, `xsi:*`) are dropped while parsing.
     pub name: String,
     pub value: String,
     pub line: usize,
 }
 
+/// One element: local name, attributes, children, and the line of its start tag.
 #[derive(Debug, Clone)]
-pub(crate) struct Element {
+pub struct Element {
     /// Local name (namespace prefix stripped).
     pub name: String,
     pub attrs: Vec<Attr>,
@@ -24,10 +34,22 @@ pub(crate) struct Element {
 }
 
 impl Element {
+    /// The attribute of that local name.
     pub fn attr(&self, name: &str) -> Option<&Attr> {
         self.attrs.iter().find(|a| a.name == name)
     }
 
+    /// The value of the attribute of that local name.
+    pub fn value(&self, name: &str) -> Option<&str> {
+        self.attr(name).map(|a| a.value.as_str())
+    }
+
+    /// The first child of that local name.
+    pub fn child(&self, name: &str) -> Option<&Element> {
+        self.children.iter().find(|c| c.name == name)
+    }
+
+    /// The children of that local name.
     pub fn children_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
         self.children.iter().filter(move |c| c.name == name)
     }
@@ -63,8 +85,9 @@ fn offset_in(whole: &str, part: &[u8]) -> Option<usize> {
     (p >= start && p + part.len() <= start + whole.len()).then(|| p - start)
 }
 
-/// Parses `xml` into its root element. Rejects anything that is not well-formed XML.
-pub(crate) fn parse(xml: &str) -> Result<Element, Error> {
+/// Parses `xml` into its root element. Rejects anything that is not well-formed XML, and
+/// elements nested deeper than [`MAX_DEPTH`].
+pub fn parse(xml: &str) -> Result<Element, Error> {
     let xml = xml.strip_prefix('\u{feff}').unwrap_or(xml);
     let lines = Lines::new(xml);
     let mut reader = Reader::from_str(xml);
@@ -94,6 +117,12 @@ pub(crate) fn parse(xml: &str) -> Result<Element, Error> {
             Event::Start(start) => {
                 if stack.is_empty() && root.is_some() {
                     return Err(Error::at(line, "more than one root element"));
+                }
+                if stack.len() >= MAX_DEPTH {
+                    return Err(Error::at(
+                        line,
+                        format!("elements nest deeper than {MAX_DEPTH} levels"),
+                    ));
                 }
                 let element = element(xml, &lines, &reader, &start, line)?;
                 stack.push((start.name().as_ref().to_vec(), element));

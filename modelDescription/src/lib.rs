@@ -18,7 +18,7 @@
 //! [`ModelDescription::validate`] checks the FMI 2.0 semantic rules that `fmpy validate`
 //! enforces, plus a few more from the standard's text.
 
-mod dom;
+pub mod dom;
 mod names;
 mod read;
 mod validate;
