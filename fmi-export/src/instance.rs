@@ -295,7 +295,7 @@ impl<M: Model> Instance<M> {
         if !self.allowed("fmi2ExitInitializationMode", mask::EXIT_INITIALIZATION_MODE) {
             return Status::Error;
         }
-        if let Err(reason) = M::validate(&self.values) {
+        if let Err(reason) = crate::model::validate::<M>(&self.values) {
             return self.error(&format!("fmi2ExitInitializationMode: {reason}"));
         }
         self.model.initialize(&self.values, &self.experiment);
@@ -503,7 +503,7 @@ impl<M: Model> Instance<M> {
             for (k, &vr) in vrs.iter().enumerate() {
                 candidate.set(vr as usize, value_at(k));
             }
-            if let Err(reason) = M::validate(&candidate) {
+            if let Err(reason) = crate::model::validate::<M>(&candidate) {
                 return self.error(&format!("{function}: refused: {reason}"));
             }
             self.values = candidate;

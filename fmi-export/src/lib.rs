@@ -1,10 +1,13 @@
 //! One FMI 2.0 Co-Simulation export layer, shared by every model crate of rise-fmu.
 //!
-//! A model crate describes its variables once ([`TableBuilder`], [`ModelInfo`]),
-//! implements [`Model`] (its equations, in safe Rust) and calls
-//! [`export_fmi2!`]. This crate supplies the rest, once for all models, as the
-//! Reference FMUs do in C:
+//! A model crate declares each variable once ([`variables!`], [`model_vars!`]),
+//! implements [`Model`] (its equations, in safe Rust) — or, for a continuous model, only
+//! its right-hand side ([`ContinuousModel`]) — and calls [`export_fmi2!`]. This crate
+//! supplies the rest, once for all models, as the Reference FMUs do in C:
 //!
+//! - [`decl`]: one declaration per variable: table rows, typed reading, checks, and
+//!   [`State`] for FMU-state save/restore;
+//! - [`continuous`], [`ode`]: stepping of continuous states (adaptive Dormand–Prince 5(4));
 //! - [`table`]: the variable table and the generated modelDescription.xml
 //!   (GUID derived from its content);
 //! - [`instance`]: the standard's state machine, get/set dispatch over the
@@ -16,13 +19,18 @@
 //! There is no global mutable state: every instance owns all it uses, so any
 //! number of instances run in one process, on several threads.
 
+pub mod continuous;
+pub mod decl;
 pub mod describe;
 pub mod ffi;
 pub mod instance;
 pub mod model;
+pub mod ode;
 pub mod snapshot;
 pub mod table;
 
+pub use continuous::{Continuous, ContinuousModel};
+pub use decl::{Check, State, VarGroup};
 pub use instance::{Instance, LogSink, MachineState, Status, mask};
 pub use model::{Experiment, Model, Values};
 pub use snapshot::Snapshot;

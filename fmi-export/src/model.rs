@@ -8,6 +8,7 @@
 //! disagree. What a model keeps besides (continuous states, integrator memory)
 //! is its own, and it hands it over as plain numbers for FMU-state snapshots.
 
+use crate::decl::{Check, State};
 use crate::table::ModelInfo;
 
 /// The values of every variable, indexed by value reference (= table index).
@@ -90,7 +91,10 @@ impl Default for Experiment {
 /// All methods are plain safe Rust. None may panic on any input (NaN
 /// parameters included); a panic is still caught by the layer and reported
 /// as fmi2Fatal, but it is a bug.
-pub trait Model: Clone + Send + 'static {
+///
+/// Internal state that is not a variable is the model's [`State`] (declare the struct with
+/// [`state!`](crate::state)): it is saved in FMU states and restored generically.
+pub trait Model: Clone + Send + State + 'static {
     /// The variable table and everything else modelDescription.xml says.
     /// Built once (e.g. in a `OnceLock`); immutable afterwards.
     fn info() -> &'static ModelInfo;
@@ -98,10 +102,13 @@ pub trait Model: Clone + Send + 'static {
     /// A fresh model with its internal state at rest.
     fn new() -> Self;
 
-    /// Check parameters (and inputs) before they are used. Called at
-    /// fmi2ExitInitializationMode and before a value set in step mode is
-    /// accepted. The message names the variable as modelDescription.xml does.
-    fn validate(values: &Values) -> Result<(), String>;
+    /// Cross-checks of parameters (and inputs) before they are used, after every variable
+    /// passed its own declared [`Check`]. Called at fmi2ExitInitializationMode and before a
+    /// value set in step mode is accepted. The message names the variable as
+    /// modelDescription.xml does.
+    fn validate(_values: &Values) -> Result<(), String> {
+        Ok(())
+    }
 
     /// Set the internal state from the parameters at the start time
     /// (e.g. `x = q0`). Idempotent: the layer may call it more than once
@@ -126,10 +133,18 @@ pub trait Model: Clone + Send + 'static {
         Vec::new()
     }
 
-    /// Append the internal state to `out` for an FMU-state snapshot.
-    fn save(&self, out: &mut Vec<f64>);
+    /// Called after the internal state was restored from a serialised FMU state, with the
+    /// restored variable values: a model that keeps copies of parameters re-reads them here
+    /// (what the values hold need not be part of its [`State`]).
+    fn restored(&mut self, _values: &Values) {}
+}
 
-    /// Restore what [`Model::save`] wrote; `values` are the restored variable
-    /// values (parameters included), so a model need not save what they hold.
-    fn restore(&mut self, data: &[f64], values: &Values) -> Result<(), String>;
+/// Every declared [`Check`] of the table, then the model's own [`Model::validate`].
+pub fn validate<M: Model>(values: &Values) -> Result<(), String> {
+    for (v, x) in M::info().variables.iter().zip(&values.0) {
+        if v.check != Check::None {
+            v.check.check(&v.name, *x)?;
+        }
+    }
+    M::validate(values)
 }

@@ -141,7 +141,18 @@ impl<M: Model> Snapshot<M> {
             ));
         }
         let mut model = M::new();
-        model.restore(&data, &values)?;
+        let mut expected = Vec::new();
+        model.save(&mut expected);
+        if data.len() != expected.len() {
+            return Err(format!(
+                "serialised FMU state has {} numbers of model state, the model has {}",
+                data.len(),
+                expected.len()
+            ));
+        }
+        let mut rest = data.as_slice();
+        model.load(&mut rest)?;
+        model.restored(&values);
         Ok(Snapshot {
             tag: model_tag::<M>(),
             state,

@@ -1,6 +1,7 @@
 //! The variable table: one Rust description of every variable, from which
 //! both modelDescription.xml and the runtime get/set dispatch are derived.
 
+use crate::decl::{Check, StartValue};
 use model_description as md;
 use std::collections::BTreeSet;
 
@@ -35,10 +36,18 @@ pub struct VarDef {
     /// For initial unknowns: the knowns (inputs and exact parameters) the
     /// value depends on in Initialization Mode, as value references.
     pub initial_deps: Vec<usize>,
+    /// What the layer checks before the model uses the value (parameters and inputs).
+    pub check: Check,
+    /// Dependencies by name, resolved into `output_deps` / `initial_deps` by
+    /// [`TableBuilder::finish`] (see [`VarDef::depends`]).
+    depends_on: Vec<&'static str>,
+    initial_depends_on: Vec<&'static str>,
 }
 
 impl VarDef {
-    fn new(name: impl Into<String>, ty: VarType, causality: Causality) -> Self {
+    /// A variable of type `ty`; variability and initial follow from causality and type
+    /// (parameters fixed and exact, Real inputs and outputs continuous, others discrete).
+    pub fn new(name: impl Into<String>, ty: VarType, causality: Causality) -> Self {
         let variability = match (&causality, &ty) {
             (Causality::Parameter, _) => Variability::Fixed,
             (Causality::CalculatedParameter, _) => Variability::Fixed,
@@ -63,6 +72,9 @@ impl VarDef {
             max: None,
             output_deps: Vec::new(),
             initial_deps: Vec::new(),
+            check: Check::None,
+            depends_on: Vec::new(),
+            initial_depends_on: Vec::new(),
         }
     }
 
@@ -91,8 +103,48 @@ impl VarDef {
         VarDef::new(name, VarType::Boolean, Causality::Parameter).start(f64::from(u8::from(start)))
     }
 
-    pub fn start(mut self, start: f64) -> Self {
-        self.start = Some(start);
+    pub fn start(mut self, start: impl StartValue) -> Self {
+        self.start = Some(start.to_f64());
+        self
+    }
+
+    /// What the layer checks of the value ([`Check`]).
+    pub fn check(mut self, check: Check) -> Self {
+        self.check = check;
+        self
+    }
+
+    /// Finite (refuses NaN and ±inf).
+    pub fn finite(self) -> Self {
+        self.check(Check::Finite)
+    }
+
+    /// Finite and > 0.
+    pub fn positive(self) -> Self {
+        self.check(Check::Positive)
+    }
+
+    /// Finite and ≥ 0.
+    pub fn non_negative(self) -> Self {
+        self.check(Check::NonNegative)
+    }
+
+    /// An Integer variable whose values are the items of Enumeration `type_name`.
+    pub fn enumeration_of(mut self, type_name: &'static str) -> Self {
+        self.ty = VarType::Enumeration(type_name);
+        self
+    }
+
+    /// Output dependencies (ModelStructure/Outputs) by name: for element `[i]` of an array, a
+    /// name `a` means `a[i]` when the table has it, else the scalar `a`.
+    pub fn depends(mut self, names: &'static [&'static str]) -> Self {
+        self.depends_on.extend_from_slice(names);
+        self
+    }
+
+    /// Initial-unknown dependencies (ModelStructure/InitialUnknowns) by name, as [`VarDef::depends`].
+    pub fn initial_depends(mut self, names: &'static [&'static str]) -> Self {
+        self.initial_depends_on.extend_from_slice(names);
         self
     }
 
@@ -189,7 +241,37 @@ impl TableBuilder {
         self.vars[unknown].initial_deps = knowns.to_vec();
     }
 
-    pub fn finish(self) -> Vec<VarDef> {
+    /// The table, with the dependencies declared by name resolved.
+    ///
+    /// # Panics
+    /// On a dependency that names no variable: a typo in a model's declaration, which every
+    /// model's tests catch (the table is built by the first call of `info()`).
+    pub fn finish(mut self) -> Vec<VarDef> {
+        let resolve = |vars: &[VarDef], of: &str, dep: &str| -> usize {
+            let element = of
+                .rfind('[')
+                .map(|k| format!("{dep}{}", &of[k..]))
+                .and_then(|n| vars.iter().position(|v| v.name == n));
+            element
+                .or_else(|| vars.iter().position(|v| v.name == dep))
+                .unwrap_or_else(|| {
+                    panic!("variable {of} depends on {dep}, which is not in the table")
+                })
+        };
+        for k in 0..self.vars.len() {
+            let (of, outs, inits) = {
+                let v = &self.vars[k];
+                (
+                    v.name.clone(),
+                    v.depends_on.clone(),
+                    v.initial_depends_on.clone(),
+                )
+            };
+            let outs: Vec<usize> = outs.iter().map(|d| resolve(&self.vars, &of, d)).collect();
+            let inits: Vec<usize> = inits.iter().map(|d| resolve(&self.vars, &of, d)).collect();
+            self.vars[k].output_deps.extend(outs);
+            self.vars[k].initial_deps.extend(inits);
+        }
         self.vars
     }
 }

@@ -7,10 +7,12 @@ use fmi_export::{
 };
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// dx/dt = k·u, output y = x + u (feedthrough), parameter k > 0 tunable, mode enumeration.
-#[derive(Clone, Default)]
-struct Toy {
-    x: f64,
+fmi_export::state! {
+    /// dx/dt = k·u, output y = x + u (feedthrough), parameter k > 0 tunable, mode enumeration.
+    #[derive(Clone, Default)]
+    struct Toy {
+        x: f64,
+    }
 }
 
 const U: usize = 0;
@@ -72,18 +74,6 @@ impl Model for Toy {
             Ok(())
         } else {
             Err("x diverged".into())
-        }
-    }
-    fn save(&self, out: &mut Vec<f64>) {
-        out.push(self.x);
-    }
-    fn restore(&mut self, data: &[f64], _v: &Values) -> Result<(), String> {
-        match data {
-            [x] => {
-                self.x = *x;
-                Ok(())
-            }
-            _ => Err("bad".into()),
         }
     }
 }

@@ -7,47 +7,164 @@
 
 pub mod law;
 
-use fmi_export::{EnumDef, Experiment, Model, ModelInfo, TableBuilder, Values, VarDef};
-use law::{Controller, Gains, Law, Reference, Sinusoid};
+use fmi_export::{EnumDef, Experiment, Model, ModelInfo, Values, VarGroup, variables};
+use law::{Controller, Gains, Law, Output, Reference, Sinusoid};
 use std::sync::OnceLock;
 
-/// Value references of the controller's variables.
-pub struct Vars {
-    pub q: [usize; 3],
-    pub qdot: [usize; 3],
-    pub q_d: [usize; 3],
-    pub qdot_d: [usize; 3],
-    pub u: [usize; 3],
-    pub e: [usize; 3],
-    pub s: [usize; 3],
-    pub z: [usize; 3],
-    pub law: usize,
-    pub reference: usize,
-    pub ref_amp: [usize; 3],
-    pub ref_omega: [usize; 3],
-    pub ref_phase: [usize; 3],
-    pub alpha: usize,
-    pub k1: [usize; 3],
-    pub k2: [usize; 3],
-    pub k3: [usize; 3],
-    pub k_i: [usize; 3],
-    pub k_rho: [usize; 3],
-    pub strict_certificate: usize,
+variables! {
+    /// The measured signals and the external reference.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Inputs / InputsVrs {
+        pub q: [f64; 3] = [0.0; 3] => "q" input {
+            unit: "rad", finite, describe: "Measured angle"
+        },
+        pub qdot: [f64; 3] = [0.0; 3] => "qdot" input {
+            unit: "rad/s", finite, describe: "Measured angular velocity"
+        },
+        pub q_d: [f64; 3] = [0.0; 3] => "q_d" input {
+            unit: "rad", finite, describe: "Desired angle (used only when reference = external)"
+        },
+        pub qdot_d: [f64; 3] = [0.0; 3] => "qdot_d" input {
+            unit: "rad/s", finite,
+            describe: "Desired angular velocity (used only when reference = external)"
+        },
+    }
 }
 
-struct Description {
-    info: ModelInfo,
-    vars: Vars,
+/// The joint's own inputs: the outputs of joint i depend on these only (decentralised).
+const JOINT_INPUTS: &[&str; 4] = &["q", "qdot", "q_d", "qdot_d"];
+/// What the outputs of joint i depend on in Initialization Mode.
+const JOINT_KNOWNS: &[&str; 15] = &[
+    "q",
+    "qdot",
+    "q_d",
+    "qdot_d",
+    "law",
+    "reference",
+    "ref_amp",
+    "ref_omega",
+    "ref_phase",
+    "alpha",
+    "K1",
+    "K2",
+    "K3",
+    "K_I",
+    "K_rho",
+];
+
+variables! {
+    impl Output / OutputVrs {
+        u: [f64; 3] => "u" output {
+            unit: "N.m", describe: "Control torque",
+            depends: JOINT_INPUTS, initial_depends: JOINT_KNOWNS
+        },
+        e: [f64; 3] => "e" output {
+            unit: "rad", describe: "Position error q - q_d (q tilde)",
+            depends: &["q", "q_d"], initial_depends: JOINT_KNOWNS
+        },
+        s: [f64; 3] => "s" output {
+            unit: "rad/s", describe: "Sliding variable s = (qdot - qdot_d) + alpha (q - q_d)",
+            depends: JOINT_INPUTS, initial_depends: JOINT_KNOWNS
+        },
+        z: [f64; 3] => "z" output {
+            unit: "N.m", describe: "RISE integrator state z (zero for SlidingMode)",
+            depends: JOINT_INPUTS, initial_depends: JOINT_KNOWNS
+        },
+    }
 }
 
-fn description() -> &'static Description {
-    static D: OnceLock<Description> = OnceLock::new();
-    D.get_or_init(build_description)
+variables! {
+    /// The law and the reference, fixed for a run (Enumerations).
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Modes / ModesVrs {
+        pub law: i32 = Law::Rise as i32 => "law" parameter {
+            enumeration_of: "Law",
+            describe: "Control law: RISE (eqs. 11-12; PID when K_rho = 0) or SlidingMode (eq. 53)"
+        },
+        pub reference: i32 = Reference::Sinusoid as i32 => "reference" parameter {
+            enumeration_of: "Reference",
+            describe: "Reference trajectory q_d: zero (stabilisation), sinusoid, or external (inputs q_d, qdot_d)"
+        },
+    }
 }
 
-/// The controller's value references.
-pub fn vars() -> &'static Vars {
-    &description().vars
+variables! {
+    impl Sinusoid / SinusoidVrs {
+        amp: [f64; 3] = Sinusoid::default().amp => "ref_amp" parameter {
+            tunable, unit: "rad", finite, describe: "Amplitude of the sinusoidal reference"
+        },
+        omega: [f64; 3] = Sinusoid::default().omega => "ref_omega" parameter {
+            tunable, unit: "rad/s", finite,
+            describe: "Angular frequency of the sinusoidal reference"
+        },
+        phase: [f64; 3] = Sinusoid::default().phase => "ref_phase" parameter {
+            tunable, unit: "rad", finite, describe: "Phase of the sinusoidal reference"
+        },
+    }
+}
+
+variables! {
+    /// alpha and the diagonal gains (tunable), as the FMU declares them; [`GainParams::gains`]
+    /// gives the certificate's [`Gains`]. Defaults: [`Gains::default`] (Fig. 4).
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct GainParams / GainVrs {
+        pub alpha: f64 = Gains::default().alpha => "alpha" parameter {
+            tunable, unit: "1/s", min: 0.0, positive, describe: "Sliding-variable slope alpha > 0"
+        },
+        pub k1: [f64; 3] = Gains::default().k1 => "K1" parameter {
+            tunable, unit: "N.m.s/rad", min: 0.0, non_negative,
+            describe: "Gain on s (diagonal of K1)"
+        },
+        pub k2: [f64; 3] = Gains::default().k2 => "K2" parameter {
+            tunable, unit: "N.m/rad", min: 0.0, non_negative,
+            describe: "Gain on the position error (diagonal of K2)"
+        },
+        pub k3: [f64; 3] = Gains::default().k3 => "K3" parameter {
+            tunable, unit: "N.m/(rad.s)", min: 0.0, non_negative,
+            describe: "Integral gain on the position error (diagonal of K3)"
+        },
+        pub k_i: [f64; 3] = Gains::default().k_i => "K_I" parameter {
+            tunable, unit: "N.m/rad", min: 0.0, non_negative,
+            describe: "Integral gain on s (diagonal of K_I)"
+        },
+        pub k_rho: [f64; 3] = Gains::default().k_rho => "K_rho" parameter {
+            tunable, unit: "N.m/s", min: 0.0, non_negative,
+            describe: "Gain of the sign term (diagonal of K_rho; 0 gives PID)"
+        },
+    }
+}
+
+impl GainParams {
+    pub fn gains(&self) -> Gains {
+        let GainParams {
+            alpha,
+            k1,
+            k2,
+            k3,
+            k_i,
+            k_rho,
+        } = *self;
+        Gains {
+            alpha,
+            k1,
+            k2,
+            k3,
+            k_i,
+            k_rho,
+        }
+    }
+}
+
+variables! {
+    /// How the certificate is enforced.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Strict / StrictVrs {
+        pub strict_certificate: bool = false => "strict_certificate" parameter {
+            describe: "false: gains that violate Proposition 1's certificate are logged as warnings (status fmi2Warning, \
+                       category logStatusWarning) and the run goes on; true: fmi2ExitInitializationMode refuses them with \
+                       fmi2Error, naming the violated conditions"
+        },
+    }
 }
 
 /// The sampled-data contract, as the FMU states it in its description.
@@ -58,160 +175,18 @@ sign(0) = 0, h_(k-1) = t_k - t_(k-1); then u_k = -K1 s_k - K2 e_k - z_k (RISE; P
 u_k = -K1 s_k - K_rho sign(s_k) (SlidingMode), with e = q - q_d and s = (qdot - qdot_d) + alpha e. \
 u, e, s and z follow new inputs at once (direct feedthrough); fmi2DoStep commits z_k.";
 
-fn build_description() -> Description {
-    let gains = Gains::default();
-    let sin = Sinusoid::default();
-    let mut t = TableBuilder::new();
-    let q = t.array("q", |_, n| {
-        VarDef::input(n, 0.0).unit("rad").describe("Measured angle")
-    });
-    let qdot = t.array("qdot", |_, n| {
-        VarDef::input(n, 0.0)
-            .unit("rad/s")
-            .describe("Measured angular velocity")
-    });
-    let q_d = t.array("q_d", |_, n| {
-        VarDef::input(n, 0.0)
-            .unit("rad")
-            .describe("Desired angle (used only when reference = external)")
-    });
-    let qdot_d = t.array("qdot_d", |_, n| {
-        VarDef::input(n, 0.0)
-            .unit("rad/s")
-            .describe("Desired angular velocity (used only when reference = external)")
-    });
-    let u = t.array("u", |_, n| {
-        VarDef::output(n).unit("N.m").describe("Control torque")
-    });
-    let e = t.array("e", |_, n| {
-        VarDef::output(n)
-            .unit("rad")
-            .describe("Position error q - q_d (q tilde)")
-    });
-    let s = t.array("s", |_, n| {
-        VarDef::output(n)
-            .unit("rad/s")
-            .describe("Sliding variable s = (qdot - qdot_d) + alpha (q - q_d)")
-    });
-    let z = t.array("z", |_, n| {
-        VarDef::output(n)
-            .unit("N.m")
-            .describe("RISE integrator state z (zero for SlidingMode)")
-    });
-    let law = t.add(
-        VarDef::enumeration("law", "Law", Law::Rise as i32)
-            .describe("Control law: RISE (eqs. 11-12; PID when K_rho = 0) or SlidingMode (eq. 53)"),
-    );
-    let reference = t.add(
-        VarDef::enumeration("reference", "Reference", Reference::Sinusoid as i32)
-            .describe("Reference trajectory q_d: zero (stabilisation), sinusoid, or external (inputs q_d, qdot_d)"),
-    );
-    let ref_amp = t.array("ref_amp", |i, n| {
-        VarDef::parameter(n, sin.amp[i])
-            .tunable()
-            .unit("rad")
-            .describe("Amplitude of the sinusoidal reference")
-    });
-    let ref_omega = t.array("ref_omega", |i, n| {
-        VarDef::parameter(n, sin.omega[i])
-            .tunable()
-            .unit("rad/s")
-            .describe("Angular frequency of the sinusoidal reference")
-    });
-    let ref_phase = t.array("ref_phase", |i, n| {
-        VarDef::parameter(n, sin.phase[i])
-            .tunable()
-            .unit("rad")
-            .describe("Phase of the sinusoidal reference")
-    });
-    let alpha = t.add(
-        VarDef::parameter("alpha", gains.alpha)
-            .tunable()
-            .unit("1/s")
-            .min(0.0)
-            .describe("Sliding-variable slope alpha > 0"),
-    );
-    let gain = |t: &mut TableBuilder,
-                name: &str,
-                start: [f64; 3],
-                unit: &'static str,
-                text: &'static str| {
-        t.array(name, |i, n| {
-            VarDef::parameter(n, start[i])
-                .tunable()
-                .unit(unit)
-                .min(0.0)
-                .describe(text)
-        })
-    };
-    let k1 = gain(
-        &mut t,
-        "K1",
-        gains.k1,
-        "N.m.s/rad",
-        "Gain on s (diagonal of K1)",
-    );
-    let k2 = gain(
-        &mut t,
-        "K2",
-        gains.k2,
-        "N.m/rad",
-        "Gain on the position error (diagonal of K2)",
-    );
-    let k3 = gain(
-        &mut t,
-        "K3",
-        gains.k3,
-        "N.m/(rad.s)",
-        "Integral gain on the position error (diagonal of K3)",
-    );
-    let k_i = gain(
-        &mut t,
-        "K_I",
-        gains.k_i,
-        "N.m/rad",
-        "Integral gain on s (diagonal of K_I)",
-    );
-    let k_rho = gain(
-        &mut t,
-        "K_rho",
-        gains.k_rho,
-        "N.m/s",
-        "Gain of the sign term (diagonal of K_rho; 0 gives PID)",
-    );
-    let strict_certificate = t.add(VarDef::boolean_parameter("strict_certificate", false).describe(
-        "false: gains that violate Proposition 1's certificate are logged as warnings (status fmi2Warning, \
-         category logStatusWarning) and the run goes on; true: fmi2ExitInitializationMode refuses them with \
-         fmi2Error, naming the violated conditions",
-    ));
-    for i in 0..3 {
-        let inputs = [q[i], qdot[i], q_d[i], qdot_d[i]];
-        t.output_depends(e[i], &[q[i], q_d[i]]);
-        for out in [u[i], s[i], z[i]] {
-            t.output_depends(out, &inputs);
-        }
-        let known = [
-            q[i],
-            qdot[i],
-            q_d[i],
-            qdot_d[i],
-            law,
-            reference,
-            ref_amp[i],
-            ref_omega[i],
-            ref_phase[i],
-            alpha,
-            k1[i],
-            k2[i],
-            k3[i],
-            k_i[i],
-            k_rho[i],
-        ];
-        for out in [u[i], e[i], s[i], z[i]] {
-            t.initial_depends(out, &known);
-        }
+fmi_export::model_vars! {
+    /// Value references of the controller's variables, by group (table order).
+    pub struct Vars {
+        pub inputs: Inputs,
+        pub outputs: Output,
+        pub modes: Modes,
+        pub reference: Sinusoid,
+        pub gains: GainParams,
+        pub strict: Strict,
     }
-    let info = ModelInfo::new(
+    /// The controller's variable table and description.
+    pub fn model_info() = |table| ModelInfo::new(
         "RiseController",
         "RiseController",
         format!(
@@ -220,7 +195,7 @@ fn build_description() -> Description {
              e = q - q_d. Sampled-data semantics: {SAMPLED_DATA_SEMANTICS}"
         ),
         env!("CARGO_PKG_VERSION"),
-        t.finish(),
+        table,
         vec![
             EnumDef {
                 name: "Law",
@@ -248,52 +223,6 @@ fn build_description() -> Description {
         ],
         Some((0.0, 20.0, 1e-6, 1e-3)),
     );
-    Description {
-        info,
-        vars: Vars {
-            q,
-            qdot,
-            q_d,
-            qdot_d,
-            u,
-            e,
-            s,
-            z,
-            law,
-            reference,
-            ref_amp,
-            ref_omega,
-            ref_phase,
-            alpha,
-            k1,
-            k2,
-            k3,
-            k_i,
-            k_rho,
-            strict_certificate,
-        },
-    }
-}
-
-fn gains_from(v: &Values) -> Gains {
-    let w = vars();
-    Gains {
-        alpha: v.get(w.alpha),
-        k1: v.array(&w.k1),
-        k2: v.array(&w.k2),
-        k3: v.array(&w.k3),
-        k_i: v.array(&w.k_i),
-        k_rho: v.array(&w.k_rho),
-    }
-}
-
-fn sinusoid_from(v: &Values) -> Sinusoid {
-    let w = vars();
-    Sinusoid {
-        amp: v.array(&w.ref_amp),
-        omega: v.array(&w.ref_omega),
-        phase: v.array(&w.ref_phase),
-    }
 }
 
 /// The plant constants of the certificate for the DEFAULT plant (Table I) over the whole
@@ -332,12 +261,13 @@ pub fn certificate_warnings(v: &Values) -> Vec<String> {
 /// both sides, margin), as [`certificate_warnings`] and `strict_certificate` report them.
 pub fn certificate_violations(v: &Values) -> Vec<String> {
     let w = vars();
-    if Law::from_item(v.int(w.law)) == Some(Law::SlidingMode) {
+    let modes = Modes::read(v, &w.modes);
+    if Law::from_item(modes.law) == Some(Law::SlidingMode) {
         return Vec::new();
     }
-    let (reference, what) = match Reference::from_item(v.int(w.reference)) {
+    let (reference, what) = match Reference::from_item(modes.reference) {
         Some(Reference::Sinusoid) => {
-            let s = sinusoid_from(v);
+            let s = Sinusoid::read(v, &w.reference);
             (
                 rise_certificate::Reference::Sinusoid(rise_certificate::Sinusoids {
                     amp: s.amp,
@@ -353,7 +283,7 @@ pub fn certificate_violations(v: &Values) -> Vec<String> {
         ),
         _ => (rise_certificate::Reference::Zero, "stabilisation (q_d = 0)"),
     };
-    let gains = gains_from(v);
+    let gains = GainParams::read(v, &w.gains).gains();
     let norms = rise_certificate::SignalNorms::new(
         &reference,
         &pendulum_plant::physics::Disturbance::default(),
@@ -371,81 +301,47 @@ pub fn certificate_violations(v: &Values) -> Vec<String> {
         .collect()
 }
 
-/// The FMU's model: the controller's memory; gains are read from the variable
-/// store at every sample because they are tunable.
-#[derive(Clone, Debug, Default)]
-pub struct RiseController {
-    controller: Controller,
+fmi_export::state!(impl Controller { z, h_prev });
+
+fmi_export::state! {
+    /// The FMU's model: the controller's memory (its FMU state); gains are read from the
+    /// variable store at every sample because they are tunable.
+    #[derive(Clone, Debug, Default)]
+    pub struct RiseController {
+        controller: Controller,
+    }
 }
 
 impl RiseController {
-    fn sample(&self, v: &Values, t: f64) -> law::Output {
+    fn sample(&self, v: &Values, t: f64) -> Output {
         let w = vars();
-        let law = Law::from_item(v.int(w.law)).unwrap_or(Law::Rise);
-        let (q_d, qdot_d) = match Reference::from_item(v.int(w.reference)) {
-            Some(Reference::Sinusoid) => sinusoid_from(v).eval(t),
-            Some(Reference::External) => (v.array(&w.q_d), v.array(&w.qdot_d)),
+        let modes = Modes::read(v, &w.modes);
+        let inputs = Inputs::read(v, &w.inputs);
+        let law = Law::from_item(modes.law).unwrap_or(Law::Rise);
+        let (q_d, qdot_d) = match Reference::from_item(modes.reference) {
+            Some(Reference::Sinusoid) => Sinusoid::read(v, &w.reference).eval(t),
+            Some(Reference::External) => (inputs.q_d, inputs.qdot_d),
             _ => ([0.0; 3], [0.0; 3]),
         };
-        self.controller.output(
-            law,
-            &gains_from(v),
-            &v.array(&w.q),
-            &v.array(&w.qdot),
-            &q_d,
-            &qdot_d,
-        )
+        let gains = GainParams::read(v, &w.gains).gains();
+        self.controller
+            .output(law, &gains, &inputs.q, &inputs.qdot, &q_d, &qdot_d)
     }
 }
 
 impl Model for RiseController {
     fn info() -> &'static ModelInfo {
-        &description().info
+        model_info()
     }
 
     fn new() -> Self {
         RiseController::default()
     }
 
+    /// Each variable's own check (finite, non-negative gains, alpha > 0) is declared with
+    /// it; what is left is Proposition 1 when `strict_certificate` is on.
     fn validate(v: &Values) -> Result<(), String> {
-        let w = vars();
-        let alpha = v.get(w.alpha);
-        if !(alpha.is_finite() && alpha > 0.0) {
-            return Err(format!("alpha = {alpha} must be positive and finite"));
-        }
-        for (name, vrs) in [
-            ("K1", &w.k1),
-            ("K2", &w.k2),
-            ("K3", &w.k3),
-            ("K_I", &w.k_i),
-            ("K_rho", &w.k_rho),
-        ] {
-            for (i, &vr) in vrs.iter().enumerate() {
-                let k = v.get(vr);
-                if !(k.is_finite() && k >= 0.0) {
-                    return Err(format!(
-                        "{name}[{}] = {k} must be finite and non-negative",
-                        i + 1
-                    ));
-                }
-            }
-        }
-        for (name, vrs) in [
-            ("ref_amp", &w.ref_amp),
-            ("ref_omega", &w.ref_omega),
-            ("ref_phase", &w.ref_phase),
-            ("q", &w.q),
-            ("qdot", &w.qdot),
-            ("q_d", &w.q_d),
-            ("qdot_d", &w.qdot_d),
-        ] {
-            for (i, &vr) in vrs.iter().enumerate() {
-                if !v.get(vr).is_finite() {
-                    return Err(format!("{name}[{}] = {} is not finite", i + 1, v.get(vr)));
-                }
-            }
-        }
-        if v.get(w.strict_certificate) != 0.0 {
+        if Strict::read(v, &vars().strict).strict_certificate {
             let violated = certificate_violations(v);
             if !violated.is_empty() {
                 return Err(format!(
@@ -468,47 +364,15 @@ impl Model for RiseController {
     }
 
     fn calculate(&mut self, v: &mut Values, t: f64) {
-        let w = vars();
-        let out = self.sample(v, t);
-        v.set_array(&w.u, &out.u);
-        v.set_array(&w.e, &out.e);
-        v.set_array(&w.s, &out.s);
-        v.set_array(&w.z, &out.z);
+        self.sample(v, t).write(v, &vars().outputs);
     }
 
     fn do_step(&mut self, v: &mut Values, _t: f64, h: f64) -> Result<(), String> {
         // The layer calls calculate() before stepping, so the outputs hold this sample's
         // values: commit them rather than evaluating the law a second time.
-        let w = vars();
-        let out = law::Output {
-            u: v.array(&w.u),
-            e: v.array(&w.e),
-            s: v.array(&w.s),
-            z: v.array(&w.z),
-        };
+        let out = Output::read(v, &vars().outputs);
         self.controller.commit(&out, h);
         Ok(())
-    }
-
-    fn save(&self, out: &mut Vec<f64>) {
-        out.extend_from_slice(&self.controller.z);
-        out.push(self.controller.h_prev);
-    }
-
-    fn restore(&mut self, data: &[f64], _v: &Values) -> Result<(), String> {
-        match data {
-            [z1, z2, z3, h_prev] => {
-                self.controller = Controller {
-                    z: [*z1, *z2, *z3],
-                    h_prev: *h_prev,
-                };
-                Ok(())
-            }
-            _ => Err(format!(
-                "controller state has {} numbers, expected 4",
-                data.len()
-            )),
-        }
     }
 }
 

@@ -29,10 +29,15 @@ fn description_is_valid_and_declares_feedthrough() {
         .model_structure
         .outputs
         .iter()
-        .find(|o| o.index as usize == w.u[0] + 1)
+        .find(|o| o.index as usize == w.outputs.u[0] + 1)
         .unwrap();
     let deps = u1.dependencies.clone().unwrap();
-    for input in [w.q[0], w.qdot[0], w.q_d[0], w.qdot_d[0]] {
+    for input in [
+        w.inputs.q[0],
+        w.inputs.qdot[0],
+        w.inputs.q_d[0],
+        w.inputs.qdot_d[0],
+    ] {
         assert!(deps.contains(&(input as u32 + 1)));
     }
     assert_eq!(deps.len(), 4, "decentralised: u[1] depends on joint 1 only");
@@ -51,7 +56,7 @@ fn description_is_valid_and_declares_feedthrough() {
 fn backward_euler_through_the_fmu_with_varying_steps() {
     let w = vars();
     let mut c = Instance::<RiseController>::new("c", Box::new(Log::default()), false);
-    c.set_integer(&[w.reference as u32], &[1]); // zero
+    c.set_integer(&[w.modes.reference as u32], &[1]); // zero
     c.enter_initialization_mode();
     // fmi2OK, although the paper's gains violate the global stability certificate: the
     // violations are logged at status fmi2Warning (tests/warning.rs).
@@ -64,11 +69,14 @@ fn backward_euler_through_the_fmu_with_varying_steps() {
         let q = 0.3 - 0.05 * k as f64;
         let qdot = -0.2 + 0.01 * k as f64;
         assert_eq!(
-            c.set_real(&[w.q[0] as u32, w.qdot[0] as u32], &[q, qdot]),
+            c.set_real(&[w.inputs.q[0] as u32, w.inputs.qdot[0] as u32], &[q, qdot]),
             Status::Ok
         );
         let mut out = [0.0; 2];
-        assert_eq!(c.get_real(&vr(&[w.u[0], w.z[0]]), &mut out), Status::Ok);
+        assert_eq!(
+            c.get_real(&vr(&[w.outputs.u[0], w.outputs.z[0]]), &mut out),
+            Status::Ok
+        );
         let s = qdot + alpha * q;
         z += h_prev * (ki * s + k3 * q + krho * s.signum());
         let u = -k1 * s - k2 * q - z;
@@ -93,23 +101,23 @@ fn gains_are_checked_and_tunable() {
     let w = vars();
     let log = Log::default();
     let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), false);
-    c.set_real(&[w.k_rho[1] as u32], &[-1.0]);
+    c.set_real(&[w.gains.k_rho[1] as u32], &[-1.0]);
     c.enter_initialization_mode();
     assert_eq!(c.exit_initialization_mode(), Status::Error);
     assert!(log.0.lock().unwrap().last().unwrap().contains("K_rho[2]"));
-    c.set_real(&[w.k_rho[1] as u32], &[50.0]);
-    c.set_real(&[w.alpha as u32], &[f64::NAN]);
+    c.set_real(&[w.gains.k_rho[1] as u32], &[50.0]);
+    c.set_real(&[w.gains.alpha as u32], &[f64::NAN]);
     assert_eq!(c.exit_initialization_mode(), Status::Error);
     assert!(log.0.lock().unwrap().last().unwrap().contains("alpha"));
-    c.set_real(&[w.alpha as u32], &[10.0]);
+    c.set_real(&[w.gains.alpha as u32], &[10.0]);
     // Accepted with fmi2OK; the global certificate's violations are only logged (warning.rs).
     assert_eq!(c.exit_initialization_mode(), Status::Ok);
     // Tunable between steps, and a bad value is refused without effect.
-    assert_eq!(c.set_real(&[w.k1[0] as u32], &[20.0]), Status::Ok);
-    assert_eq!(c.set_real(&[w.k1[0] as u32], &[-20.0]), Status::Error);
+    assert_eq!(c.set_real(&[w.gains.k1[0] as u32], &[20.0]), Status::Ok);
+    assert_eq!(c.set_real(&[w.gains.k1[0] as u32], &[-20.0]), Status::Error);
     let mut k = [0.0];
-    c.get_real(&[w.k1[0] as u32], &mut k);
+    c.get_real(&[w.gains.k1[0] as u32], &mut k);
     assert_eq!(k[0], 20.0);
     // law and reference are fixed.
-    assert_eq!(c.set_integer(&[w.law as u32], &[2]), Status::Error);
+    assert_eq!(c.set_integer(&[w.modes.law as u32], &[2]), Status::Error);
 }

@@ -34,10 +34,14 @@ fn a_gain_set_violating_42_is_named_in_the_log_and_the_fmu_still_runs() {
     let w = vars();
     let log = Log::default();
     let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
-    c.set_integer(&[w.reference as u32], &[1]); // stabilisation
+    c.set_integer(&[w.modes.reference as u32], &[1]); // stabilisation
     // K_rho = 10 < ||f'|| + ||f''||/alpha ≈ 38 (the disturbance's derivatives).
     c.set_real(
-        &[w.k_rho[0] as u32, w.k_rho[1] as u32, w.k_rho[2] as u32],
+        &[
+            w.gains.k_rho[0] as u32,
+            w.gains.k_rho[1] as u32,
+            w.gains.k_rho[2] as u32,
+        ],
         &[10.0; 3],
     );
     c.enter_initialization_mode();
@@ -81,14 +85,14 @@ fn gains_that_satisfy_the_certificate_give_no_warning() {
     let w = vars();
     let log = Log::default();
     let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
-    c.set_integer(&[w.reference as u32], &[1]);
-    c.set_real(&[w.alpha as u32], &[g.alpha]);
+    c.set_integer(&[w.modes.reference as u32], &[1]);
+    c.set_real(&[w.gains.alpha as u32], &[g.alpha]);
     for (vrs, x) in [
-        (w.k1, g.k1),
-        (w.k2, g.k2),
-        (w.k3, g.k3),
-        (w.k_i, g.k_i),
-        (w.k_rho, g.k_rho),
+        (w.gains.k1, g.k1),
+        (w.gains.k2, g.k2),
+        (w.gains.k3, g.k3),
+        (w.gains.k_i, g.k_i),
+        (w.gains.k_rho, g.k_rho),
     ] {
         c.set_real(&vrs.map(|v| v as u32), &x);
     }
@@ -154,7 +158,7 @@ fn strict_certificate_refuses_the_papers_gains_naming_the_conditions() {
     let log = Log::default();
     let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
     assert_eq!(
-        c.set_boolean(&[w.strict_certificate as u32], &[1]),
+        c.set_boolean(&[w.strict.strict_certificate as u32], &[1]),
         Status::Ok
     );
     c.enter_initialization_mode();
@@ -170,7 +174,7 @@ fn strict_certificate_refuses_the_papers_gains_naming_the_conditions() {
     // Still in Initialization Mode: the master may correct and retry, here by turning
     // strictness off again.
     assert_eq!(
-        c.set_boolean(&[w.strict_certificate as u32], &[0]),
+        c.set_boolean(&[w.strict.strict_certificate as u32], &[0]),
         Status::Ok
     );
     assert_eq!(c.exit_initialization_mode(), Status::Ok);
@@ -195,15 +199,15 @@ fn strict_certificate_accepts_certified_gains() {
     let w = vars();
     let log = Log::default();
     let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
-    c.set_integer(&[w.reference as u32], &[1]);
-    c.set_boolean(&[w.strict_certificate as u32], &[1]);
-    c.set_real(&[w.alpha as u32], &[g.alpha]);
+    c.set_integer(&[w.modes.reference as u32], &[1]);
+    c.set_boolean(&[w.strict.strict_certificate as u32], &[1]);
+    c.set_real(&[w.gains.alpha as u32], &[g.alpha]);
     for (vrs, x) in [
-        (w.k1, g.k1),
-        (w.k2, g.k2),
-        (w.k3, g.k3),
-        (w.k_i, g.k_i),
-        (w.k_rho, g.k_rho),
+        (w.gains.k1, g.k1),
+        (w.gains.k2, g.k2),
+        (w.gains.k3, g.k3),
+        (w.gains.k_i, g.k_i),
+        (w.gains.k_rho, g.k_rho),
     ] {
         c.set_real(&vrs.map(|v| v as u32), &x);
     }

@@ -1,19 +1,20 @@
 //! `PendulumPlant`: three inverted pendulums coupled by two springs (eq. (52) and
 //! Section IV of the paper), as an FMI 2.0 Co-Simulation FMU.
 //!
-//! - [`physics`]: the pure model — Table I, `U(q)`, the analytic `g(q) = ∂U/∂q`;
-//! - [`ode`]: the adaptive Dormand–Prince 5(4) integrator;
-//! - this file: [`Plant`] (the model stepped over one communication step, usable
-//!   from Rust without FMI) and the FMU's variable table, wired to the shared
-//!   export layer [`fmi_export`].
+//! - [`physics`]: the pure model — Table I, `U(q)`, the analytic `g(q) = ∂U/∂q`, and the
+//!   declarations of its parameters ([`PlantParams`], [`Disturbance`]);
+//! - [`ode`]: the export layer's adaptive Dormand–Prince 5(4) integrator;
+//! - this file: [`Plant`] (the model stepped over one communication step, usable from Rust
+//!   without FMI), the FMU's other variables, and [`Pendulum`], the right-hand side and
+//!   outputs that the export layer steps ([`fmi_export::ContinuousModel`]).
 
-pub mod ode;
 pub mod physics;
 
-use fmi_export::{EnumDef, Experiment, Model, ModelInfo, TableBuilder, Values, VarDef};
+pub use fmi_export::ode;
+
+use fmi_export::{Continuous, ContinuousModel, Experiment, ModelInfo, Values, VarGroup, variables};
 use ode::{OdeStats, Tolerance};
-use physics::{Disturbance, PlantParams};
-use std::sync::OnceLock;
+pub use physics::{Disturbance, PlantParams};
 
 /// The plant advanced one communication step at a time: the contract's
 /// sampled-data semantics without any FMI around it (the benchmark's and the
@@ -74,186 +75,84 @@ impl Plant {
 
     /// The total disturbance torque acting at `t`: `amp·sin(ω t + φ) + d_ext`.
     pub fn d(&self, t: f64, d_ext: &[f64; 3]) -> [f64; 3] {
-        let d = self.dist.eval(t);
-        std::array::from_fn(|i| d[i] + d_ext[i])
+        total_disturbance(&self.dist, t, d_ext)
     }
 }
 
-/// Value references of the plant's variables.
-pub struct Vars {
-    pub u: [usize; 3],
-    pub d_ext: [usize; 3],
-    pub q: [usize; 3],
-    pub qdot: [usize; 3],
-    pub d: [usize; 3],
-    pub q0: [usize; 3],
-    pub qdot0: [usize; 3],
-    pub dist_amp: [usize; 3],
-    pub dist_omega: [usize; 3],
-    pub dist_phase: [usize; 3],
-    pub m: [usize; 3],
-    pub m0: [usize; 3],
-    pub l: [usize; 3],
-    pub l0: [usize; 3],
-    pub damping: [usize; 3],
-    pub k_l: usize,
-    pub k_r: usize,
-    pub l_l0: usize,
-    pub l_r0: usize,
-    pub l_l1: usize,
-    pub l_l2: usize,
-    pub l_r2: usize,
-    pub l_r3: usize,
-    pub x_l: usize,
-    pub x_r: usize,
-    pub g: usize,
-    pub tolerance: usize,
+fn total_disturbance(dist: &Disturbance, t: f64, d_ext: &[f64; 3]) -> [f64; 3] {
+    let d = dist.eval(t);
+    std::array::from_fn(|i| d[i] + d_ext[i])
 }
 
-struct Description {
-    info: ModelInfo,
-    vars: Vars,
-}
-
-fn description() -> &'static Description {
-    static D: OnceLock<Description> = OnceLock::new();
-    D.get_or_init(build_description)
-}
-
-/// The plant's value references.
-pub fn vars() -> &'static Vars {
-    &description().vars
-}
-
-fn build_description() -> Description {
-    let p = PlantParams::default();
-    let dist = Disturbance::default();
-    let mut t = TableBuilder::new();
-    let u = t.array("u", |_, n| {
-        VarDef::input(n, 0.0)
-            .unit("N.m")
-            .describe("Control torque, held over the step")
-    });
-    let d_ext = t.array("d_ext", |_, n| {
-        VarDef::input(n, 0.0)
-            .unit("N.m")
-            .describe("Extra disturbance torque, added to d, held over the step")
-    });
-    let q = t.array("q", |_, n| {
-        VarDef::output(n)
-            .unit("rad")
-            .describe("Deflection angle from the upright")
-    });
-    let qdot = t.array("qdot", |_, n| {
-        VarDef::output(n).unit("rad/s").describe("Angular velocity")
-    });
-    let d = t.array("d", |_, n| {
-        VarDef::output(n).unit("N.m").describe(
-            "Total disturbance torque acting now: dist_amp sin(dist_omega t + dist_phase) + d_ext",
-        )
-    });
-    let q0_start = [0.6, 0.4, -0.2];
-    let q0 = t.array("q0", |i, n| {
-        VarDef::parameter(n, q0_start[i])
-            .unit("rad")
-            .describe("Initial angle")
-    });
-    let qdot0 = t.array("qdot0", |_, n| {
-        VarDef::parameter(n, 0.0)
-            .unit("rad/s")
-            .describe("Initial angular velocity")
-    });
-    let dist_amp = t.array("dist_amp", |i, n| {
-        VarDef::parameter(n, dist.amp[i])
-            .unit("N.m")
-            .describe("Amplitude of the sinusoidal disturbance")
-    });
-    let dist_omega = t.array("dist_omega", |i, n| {
-        VarDef::parameter(n, dist.omega[i])
-            .unit("rad/s")
-            .describe("Angular frequency of the sinusoidal disturbance")
-    });
-    let dist_phase = t.array("dist_phase", |i, n| {
-        VarDef::parameter(n, dist.phase[i])
-            .unit("rad")
-            .describe("Phase of the sinusoidal disturbance")
-    });
-    let m = t.array("m", |i, n| {
-        VarDef::parameter(n, p.m[i])
-            .unit("kg")
-            .describe("Mass of the pendulum rod (Table I)")
-    });
-    let m0 = t.array("m0", |i, n| {
-        VarDef::parameter(n, p.m0[i])
-            .unit("kg")
-            .describe("Point mass on the pendulum (Table I)")
-    });
-    let l = t.array("l", |i, n| {
-        VarDef::parameter(n, p.l[i])
-            .unit("m")
-            .describe("Length of the pendulum (Table I)")
-    });
-    let l0 = t.array("l0", |i, n| {
-        VarDef::parameter(n, p.l0[i])
-            .unit("m")
-            .describe("Distance from the pendulum base to the point mass (Table I)")
-    });
-    let damping = t.array("D", |i, n| {
-        VarDef::parameter(n, p.d[i])
-            .unit("N.m.s/rad")
-            .describe("Viscous friction coefficient of the joint (Table I)")
-    });
-    let mut scalar = |name: &str, value: f64, unit: &'static str, text: &str| {
-        t.add(
-            VarDef::parameter(name, value)
-                .unit(unit)
-                .describe(format!("{text} (Table I)")),
-        )
-    };
-    let k_l = scalar("k_L", p.k_l, "N/m", "Stiffness of the left spring");
-    let k_r = scalar("k_R", p.k_r, "N/m", "Stiffness of the right spring");
-    let l_l0 = scalar("l_L0", p.l_l0, "m", "Rest length of the left spring");
-    let l_r0 = scalar("l_R0", p.l_r0, "m", "Rest length of the right spring");
-    let l_l1 = scalar(
-        "l_L1",
-        p.l_l1,
-        "m",
-        "Left spring: attachment distance from base 1",
-    );
-    let l_l2 = scalar(
-        "l_L2",
-        p.l_l2,
-        "m",
-        "Left spring: attachment distance from base 2",
-    );
-    let l_r2 = scalar(
-        "l_R2",
-        p.l_r2,
-        "m",
-        "Right spring: attachment distance from base 2",
-    );
-    let l_r3 = scalar(
-        "l_R3",
-        p.l_r3,
-        "m",
-        "Right spring: attachment distance from base 3",
-    );
-    let x_l = scalar("x_L", p.x_l, "m", "Distance between the bases 1 and 2");
-    let x_r = scalar("x_R", p.x_r, "m", "Distance between the bases 2 and 3");
-    let g = scalar("g", p.g, "m/s2", "Gravity acceleration");
-    let tolerance = t.add(
-        VarDef::parameter("tolerance", ode::DEFAULT_TOLERANCE)
-            .describe("Relative and absolute tolerance of the adaptive Dormand-Prince 5(4) integrator (a tighter tolerance from fmi2SetupExperiment wins)"),
-    );
-    for i in 0..3 {
-        t.output_depends(q[i], &[]);
-        t.output_depends(qdot[i], &[]);
-        t.output_depends(d[i], &[d_ext[i]]);
-        t.initial_depends(q[i], &[q0[i]]);
-        t.initial_depends(qdot[i], &[qdot0[i]]);
-        t.initial_depends(d[i], &[d_ext[i], dist_amp[i], dist_omega[i], dist_phase[i]]);
+variables! {
+    /// The inputs, held over each communication step.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Inputs / InputsVrs {
+        pub u: [f64; 3] = [0.0; 3] => "u" input {
+            unit: "N.m", finite, describe: "Control torque, held over the step"
+        },
+        pub d_ext: [f64; 3] = [0.0; 3] => "d_ext" input {
+            unit: "N.m", finite,
+            describe: "Extra disturbance torque, added to d, held over the step"
+        },
     }
-    let info = ModelInfo::new(
+}
+
+variables! {
+    /// The outputs: q and qdot have no direct feedthrough, d depends on d_ext.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Outputs / OutputsVrs {
+        pub q: [f64; 3] => "q" output {
+            unit: "rad", describe: "Deflection angle from the upright", initial_depends: &["q0"]
+        },
+        pub qdot: [f64; 3] => "qdot" output {
+            unit: "rad/s", describe: "Angular velocity", initial_depends: &["qdot0"]
+        },
+        pub d: [f64; 3] => "d" output {
+            unit: "N.m",
+            describe: "Total disturbance torque acting now: dist_amp sin(dist_omega t + dist_phase) + d_ext",
+            depends: &["d_ext"],
+            initial_depends: &["d_ext", "dist_amp", "dist_omega", "dist_phase"]
+        },
+    }
+}
+
+variables! {
+    /// The initial state.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Start / StartVrs {
+        pub q0: [f64; 3] = [0.6, 0.4, -0.2] => "q0" parameter {
+            unit: "rad", finite, describe: "Initial angle"
+        },
+        pub qdot0: [f64; 3] = [0.0; 3] => "qdot0" parameter {
+            unit: "rad/s", finite, describe: "Initial angular velocity"
+        },
+    }
+}
+
+variables! {
+    /// The integrator's setting.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Settings / SettingsVrs {
+        pub tolerance: f64 = ode::DEFAULT_TOLERANCE => "tolerance" parameter {
+            check: fmi_export::Check::Open(0.0, 1.0),
+            describe: "Relative and absolute tolerance of the adaptive Dormand-Prince 5(4) integrator (a tighter tolerance from fmi2SetupExperiment wins)"
+        },
+    }
+}
+
+fmi_export::model_vars! {
+    /// Value references of the plant's variables, by group (table order).
+    pub struct Vars {
+        pub inputs: Inputs,
+        pub outputs: Outputs,
+        pub start: Start,
+        pub dist: Disturbance,
+        pub params: PlantParams,
+        pub settings: Settings,
+    }
+    /// The plant's variable table and description.
+    pub fn model_info() = |table| ModelInfo::new(
         "PendulumPlant",
         "PendulumPlant",
         "Three inverted pendulums coupled by two springs: J_i qddot_i + D_i qdot_i + g_i(q) = u_i + d_i, \
@@ -261,177 +160,83 @@ fn build_description() -> Description {
          communication step; the sinusoidal disturbance is evaluated in continuous time and the ODE is \
          integrated with an adaptive Dormand-Prince 5(4) method to the communication point.",
         env!("CARGO_PKG_VERSION"),
-        t.finish(),
-        Vec::<EnumDef>::new(),
+        table,
+        Vec::new(),
         Some((0.0, 20.0, ode::DEFAULT_TOLERANCE, 1e-3)),
     );
-    Description {
-        info,
-        vars: Vars {
-            u,
-            d_ext,
-            q,
-            qdot,
-            d,
-            q0,
-            qdot0,
-            dist_amp,
-            dist_omega,
-            dist_phase,
-            m,
-            m0,
-            l,
-            l0,
-            damping,
-            k_l,
-            k_r,
-            l_l0,
-            l_r0,
-            l_l1,
-            l_l2,
-            l_r2,
-            l_r3,
-            x_l,
-            x_r,
-            g,
-            tolerance,
-        },
-    }
 }
 
-fn params_from(v: &Values) -> PlantParams {
-    let w = vars();
-    PlantParams {
-        m: v.array(&w.m),
-        m0: v.array(&w.m0),
-        l: v.array(&w.l),
-        l0: v.array(&w.l0),
-        d: v.array(&w.damping),
-        k_l: v.get(w.k_l),
-        k_r: v.get(w.k_r),
-        l_l0: v.get(w.l_l0),
-        l_r0: v.get(w.l_r0),
-        l_l1: v.get(w.l_l1),
-        l_l2: v.get(w.l_l2),
-        l_r2: v.get(w.l_r2),
-        l_r3: v.get(w.l_r3),
-        x_l: v.get(w.x_l),
-        x_r: v.get(w.x_r),
-        g: v.get(w.g),
-    }
-}
-
-fn disturbance_from(v: &Values) -> Disturbance {
-    let w = vars();
-    Disturbance {
-        amp: v.array(&w.dist_amp),
-        omega: v.array(&w.dist_omega),
-        phase: v.array(&w.dist_phase),
-    }
-}
-
-/// The FMU's model: a [`Plant`] built from the parameters at initialisation.
+/// The FMU's physics: parameters read at initialisation, inputs held over the step. The
+/// export layer integrates it ([`PendulumPlant`]).
 #[derive(Clone, Debug)]
-pub struct PendulumPlant {
-    plant: Plant,
+pub struct Pendulum {
+    params: PlantParams,
+    dist: Disturbance,
+    /// `J_i`, computed once per run.
+    j: [f64; 3],
+    inputs: Inputs,
 }
 
-impl Model for PendulumPlant {
+impl ContinuousModel<6> for Pendulum {
     fn info() -> &'static ModelInfo {
-        &description().info
+        model_info()
     }
 
     fn new() -> Self {
-        PendulumPlant {
-            plant: Plant::new(
-                PlantParams::default(),
-                Disturbance::default(),
-                [0.0; 3],
-                [0.0; 3],
-                ode::DEFAULT_TOLERANCE,
-            ),
+        let params = PlantParams::default();
+        Pendulum {
+            j: params.inertia(),
+            params,
+            dist: Disturbance::default(),
+            inputs: Inputs::default(),
         }
     }
 
+    /// Cross-checks of the physics (geometry, inertia), after each variable's declared check.
     fn validate(v: &Values) -> Result<(), String> {
         let w = vars();
-        params_from(v).validate()?;
-        disturbance_from(v).validate()?;
-        for (name, vrs) in [
-            ("q0", &w.q0),
-            ("qdot0", &w.qdot0),
-            ("u", &w.u),
-            ("d_ext", &w.d_ext),
-        ] {
-            for (i, &vr) in vrs.iter().enumerate() {
-                if !v.get(vr).is_finite() {
-                    return Err(format!("{name}[{}] = {} is not finite", i + 1, v.get(vr)));
-                }
-            }
+        PlantParams::read(v, &w.params).validate()?;
+        Disturbance::read(v, &w.dist).validate()
+    }
+
+    fn initialize(&mut self, v: &Values, _: &Experiment) -> [f64; 6] {
+        let w = vars();
+        self.params = PlantParams::read(v, &w.params);
+        self.dist = Disturbance::read(v, &w.dist);
+        self.j = self.params.inertia();
+        let s = Start::read(v, &w.start);
+        [
+            s.q0[0], s.q0[1], s.q0[2], s.qdot0[0], s.qdot0[1], s.qdot0[2],
+        ]
+    }
+
+    fn tolerance(v: &Values, experiment: &Experiment) -> f64 {
+        let tol = Settings::read(v, &vars().settings).tolerance;
+        experiment.tolerance.map_or(tol, |t| t.min(tol))
+    }
+
+    fn hold_inputs(&mut self, v: &Values) {
+        self.inputs = Inputs::read(v, &vars().inputs);
+    }
+
+    fn rhs(&self, t: f64, x: &[f64; 6], dx: &mut [f64; 6]) {
+        let Inputs { u, d_ext } = &self.inputs;
+        self.params
+            .derivative(&self.dist, &self.j, u, d_ext, t, x, dx);
+    }
+
+    fn outputs(&self, t: f64, x: &[f64; 6], v: &mut Values) {
+        Outputs {
+            q: [x[0], x[1], x[2]],
+            qdot: [x[3], x[4], x[5]],
+            d: total_disturbance(&self.dist, t, &self.inputs.d_ext),
         }
-        let tol = v.get(w.tolerance);
-        if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
-            return Err(format!("tolerance = {tol} must be in (0, 1)"));
-        }
-        Ok(())
-    }
-
-    fn initialize(&mut self, v: &Values, experiment: &Experiment) {
-        let w = vars();
-        let tolerance = match experiment.tolerance {
-            Some(tol) => tol.min(v.get(w.tolerance)),
-            None => v.get(w.tolerance),
-        };
-        self.plant = Plant::new(
-            params_from(v),
-            disturbance_from(v),
-            v.array(&w.q0),
-            v.array(&w.qdot0),
-            tolerance,
-        );
-    }
-
-    fn calculate(&mut self, v: &mut Values, t: f64) {
-        let w = vars();
-        v.set_array(&w.q, &self.plant.q());
-        v.set_array(&w.qdot, &self.plant.qdot());
-        let d = self.plant.d(t, &v.array(&w.d_ext));
-        v.set_array(&w.d, &d);
-    }
-
-    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
-        let w = vars();
-        self.plant.step(t, h, &v.array(&w.u), &v.array(&w.d_ext))
-    }
-
-    fn save(&self, out: &mut Vec<f64>) {
-        out.extend_from_slice(&self.plant.x);
-        out.push(self.plant.h_guess);
-        out.push(self.plant.tolerance);
-    }
-
-    fn restore(&mut self, data: &[f64], v: &Values) -> Result<(), String> {
-        let [x @ .., h_guess, tolerance] = data else {
-            return Err(format!(
-                "plant state has {} numbers, expected 8",
-                data.len()
-            ));
-        };
-        let x: [f64; 6] = x
-            .try_into()
-            .map_err(|_| format!("plant state has {} numbers, expected 8", data.len()))?;
-        self.plant = Plant::new(
-            params_from(v),
-            disturbance_from(v),
-            [0.0; 3],
-            [0.0; 3],
-            *tolerance,
-        );
-        self.plant.x = x;
-        self.plant.h_guess = *h_guess;
-        Ok(())
+        .write(v, &vars().outputs);
     }
 }
+
+/// The FMU's model: [`Pendulum`] stepped by the export layer.
+pub type PendulumPlant = Continuous<Pendulum, 6>;
 
 // The C entry points only with feature `export` (scripts/build-fmus.sh turns it on): a
 // crate that links several model crates (the master's benchmark, a certificate that uses the

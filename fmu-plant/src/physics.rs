@@ -22,65 +22,82 @@
 //! Everything here is a plain function of its arguments (no state, no allocation), so the FMU
 //! layer, the tests, the benchmark and a later stability certificate all use the same model.
 
-/// Physical parameters of the plant, named as in the paper and in the FMU's variable table
-/// (index `i` of an array is the FMU's `[i + 1]`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct PlantParams {
-    /// Pendulum (rod) masses `m[1..3]`, kg.
-    pub m: [f64; 3],
-    /// Point masses `m0[1..3]` (the paper's `m_i0`), kg.
-    pub m0: [f64; 3],
-    /// Pendulum lengths `l[1..3]`, m.
-    pub l: [f64; 3],
-    /// Distances from the bases to the point masses `l0[1..3]` (the paper's `l_i0`), m.
-    pub l0: [f64; 3],
-    /// Viscous friction coefficients `D[1..3]` of the joints, N·m·s/rad.
-    pub d: [f64; 3],
-    /// Left spring constant `k_L`, N/m.
-    pub k_l: f64,
-    /// Right spring constant `k_R`, N/m.
-    pub k_r: f64,
-    /// Rest length of the left spring `l_L0`, m.
-    pub l_l0: f64,
-    /// Rest length of the right spring `l_R0`, m.
-    pub l_r0: f64,
-    /// Distance from base 1 to the left spring's end on pendulum 1, `l_L1`, m.
-    pub l_l1: f64,
-    /// Distance from base 2 to the left spring's end on pendulum 2, `l_L2`, m.
-    pub l_l2: f64,
-    /// Distance from base 2 to the right spring's end on pendulum 2, `l_R2`, m.
-    pub l_r2: f64,
-    /// Distance from base 3 to the right spring's end on pendulum 3, `l_R3`, m.
-    pub l_r3: f64,
-    /// Distance between bases 1 and 2, `x_L`, m.
-    pub x_l: f64,
-    /// Distance between bases 2 and 3, `x_R`, m.
-    pub x_r: f64,
-    /// Gravity acceleration `g`, m/s².
-    pub g: f64,
-}
-
-impl Default for PlantParams {
-    /// The values of the paper's Table I.
-    fn default() -> Self {
-        PlantParams {
-            m: [0.1, 0.2, 0.3],
-            m0: [0.6, 0.7, 0.8],
-            l: [0.75; 3],
-            l0: [0.375; 3],
-            d: [1e-3; 3],
-            k_l: 20.0,
-            k_r: 20.0,
-            l_l0: 1.0,
-            l_r0: 1.0,
-            l_l1: 0.40,
-            l_l2: 0.40,
-            l_r2: 0.40,
-            l_r3: 0.40,
-            x_l: 1.0,
-            x_r: 1.0,
-            g: 9.81,
-        }
+fmi_export::variables! {
+    /// Physical parameters of the plant, named as in the paper and in the FMU's variable table
+    /// (index `i` of an array is the FMU's `[i + 1]`); `Default` is the paper's Table I.
+    /// Each field is declared once, with its FMU variable: name, unit, start (Table I), check.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct PlantParams / PlantParamsVrs {
+        /// Pendulum (rod) masses `m[1..3]`, kg.
+        pub m: [f64; 3] = [0.1, 0.2, 0.3] => "m" parameter {
+            unit: "kg", positive, describe: "Mass of the pendulum rod (Table I)"
+        },
+        /// Point masses `m0[1..3]` (the paper's `m_i0`), kg.
+        pub m0: [f64; 3] = [0.6, 0.7, 0.8] => "m0" parameter {
+            unit: "kg", non_negative, describe: "Point mass on the pendulum (Table I)"
+        },
+        /// Pendulum lengths `l[1..3]`, m.
+        pub l: [f64; 3] = [0.75; 3] => "l" parameter {
+            unit: "m", positive, describe: "Length of the pendulum (Table I)"
+        },
+        /// Distances from the bases to the point masses `l0[1..3]` (the paper's `l_i0`), m.
+        pub l0: [f64; 3] = [0.375; 3] => "l0" parameter {
+            unit: "m", non_negative,
+            describe: "Distance from the pendulum base to the point mass (Table I)"
+        },
+        /// Viscous friction coefficients `D[1..3]` of the joints, N·m·s/rad.
+        pub d: [f64; 3] = [1e-3; 3] => "D" parameter {
+            unit: "N.m.s/rad", non_negative,
+            describe: "Viscous friction coefficient of the joint (Table I)"
+        },
+        /// Left spring constant `k_L`, N/m.
+        pub k_l: f64 = 20.0 => "k_L" parameter {
+            unit: "N/m", non_negative, describe: "Stiffness of the left spring (Table I)"
+        },
+        /// Right spring constant `k_R`, N/m.
+        pub k_r: f64 = 20.0 => "k_R" parameter {
+            unit: "N/m", non_negative, describe: "Stiffness of the right spring (Table I)"
+        },
+        /// Rest length of the left spring `l_L0`, m.
+        pub l_l0: f64 = 1.0 => "l_L0" parameter {
+            unit: "m", positive, describe: "Rest length of the left spring (Table I)"
+        },
+        /// Rest length of the right spring `l_R0`, m.
+        pub l_r0: f64 = 1.0 => "l_R0" parameter {
+            unit: "m", positive, describe: "Rest length of the right spring (Table I)"
+        },
+        /// Distance from base 1 to the left spring's end on pendulum 1, `l_L1`, m.
+        pub l_l1: f64 = 0.40 => "l_L1" parameter {
+            unit: "m", non_negative,
+            describe: "Left spring: attachment distance from base 1 (Table I)"
+        },
+        /// Distance from base 2 to the left spring's end on pendulum 2, `l_L2`, m.
+        pub l_l2: f64 = 0.40 => "l_L2" parameter {
+            unit: "m", non_negative,
+            describe: "Left spring: attachment distance from base 2 (Table I)"
+        },
+        /// Distance from base 2 to the right spring's end on pendulum 2, `l_R2`, m.
+        pub l_r2: f64 = 0.40 => "l_R2" parameter {
+            unit: "m", non_negative,
+            describe: "Right spring: attachment distance from base 2 (Table I)"
+        },
+        /// Distance from base 3 to the right spring's end on pendulum 3, `l_R3`, m.
+        pub l_r3: f64 = 0.40 => "l_R3" parameter {
+            unit: "m", non_negative,
+            describe: "Right spring: attachment distance from base 3 (Table I)"
+        },
+        /// Distance between bases 1 and 2, `x_L`, m.
+        pub x_l: f64 = 1.0 => "x_L" parameter {
+            unit: "m", positive, describe: "Distance between the bases 1 and 2 (Table I)"
+        },
+        /// Distance between bases 2 and 3, `x_R`, m.
+        pub x_r: f64 = 1.0 => "x_R" parameter {
+            unit: "m", positive, describe: "Distance between the bases 2 and 3 (Table I)"
+        },
+        /// Gravity acceleration `g`, m/s².
+        pub g: f64 = 9.81 => "g" parameter {
+            unit: "m/s2", non_negative, describe: "Gravity acceleration (Table I)"
+        },
     }
 }
 
@@ -321,10 +338,33 @@ impl PlantParams {
         std::array::from_fn(|i| (torque[i] - self.d[i] * qdot[i] - g[i]) / j[i])
     }
 
-    /// The plant's first-order ODE `dx/dt = f(t, x)` for one communication step, state
-    /// `x = [θ1, θ2, θ3, θ̇1, θ̇2, θ̇3]`: the input `u` and the extra torque `d_ext` are held,
-    /// the sinusoidal disturbance is evaluated in continuous time. Pass the result to
-    /// [`crate::ode::integrate`].
+    /// The plant's first-order ODE `dx = f(t, x)`, state `x = [θ1, θ2, θ3, θ̇1, θ̇2, θ̇3]`, with
+    /// the input `u` and the extra torque `d_ext` held and the sinusoidal disturbance in
+    /// continuous time; `j` is [`PlantParams::inertia`]. The one right-hand side of both the
+    /// FMU and [`crate::Plant`].
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn derivative(
+        &self,
+        dist: &Disturbance,
+        j: &[f64; 3],
+        u: &[f64; 3],
+        d_ext: &[f64; 3],
+        t: f64,
+        x: &[f64; 6],
+        dx: &mut [f64; 6],
+    ) {
+        let q = [x[0], x[1], x[2]];
+        let g = self.gravity(&q);
+        let d = dist.eval(t);
+        for i in 0..3 {
+            dx[i] = x[3 + i];
+            dx[3 + i] = (u[i] + d[i] + d_ext[i] - self.d[i] * x[3 + i] - g[i]) / j[i];
+        }
+    }
+
+    /// [`PlantParams::derivative`] as a closure `f(t, x)` for one communication step, to pass
+    /// to [`crate::ode::integrate`].
     pub fn rhs<'a>(
         &'a self,
         dist: &'a Disturbance,
@@ -333,14 +373,8 @@ impl PlantParams {
     ) -> impl Fn(f64, &[f64; 6]) -> [f64; 6] + 'a {
         let j = self.inertia();
         move |t, x| {
-            let q = [x[0], x[1], x[2]];
-            let g = self.gravity(&q);
-            let d = dist.eval(t);
             let mut dx = [0.0; 6];
-            for i in 0..3 {
-                dx[i] = x[3 + i];
-                dx[3 + i] = (u[i] + d[i] + d_ext[i] - self.d[i] * x[3 + i] - g[i]) / j[i];
-            }
+            self.derivative(dist, &j, &u, &d_ext, t, x, &mut dx);
             dx
         }
     }
@@ -473,26 +507,24 @@ impl PlantParams {
     }
 }
 
-/// Sinusoidal external disturbance `d_i(t) = amp_i sin(omega_i t + phase_i)` of Section IV
-/// (the FMU adds its input `d_ext` on top).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Disturbance {
-    /// `dist_amp[1..3]`, N·m.
-    pub amp: [f64; 3],
-    /// `dist_omega[1..3]`, rad/s.
-    pub omega: [f64; 3],
-    /// `dist_phase[1..3]`, rad.
-    pub phase: [f64; 3],
-}
-
-impl Default for Disturbance {
-    /// The paper's `d1 = 6 sin(2t)`, `d2 = 4 sin(3t + 0.1)`, `d3 = 8 sin(t + 0.3)`.
-    fn default() -> Self {
-        Disturbance {
-            amp: [6.0, 4.0, 8.0],
-            omega: [2.0, 3.0, 1.0],
-            phase: [0.0, 0.1, 0.3],
-        }
+fmi_export::variables! {
+    /// Sinusoidal external disturbance `d_i(t) = amp_i sin(omega_i t + phase_i)` of Section IV
+    /// (the FMU adds its input `d_ext` on top). `Default`: the paper's `d1 = 6 sin(2t)`,
+    /// `d2 = 4 sin(3t + 0.1)`, `d3 = 8 sin(t + 0.3)`.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Disturbance / DisturbanceVrs {
+        /// `dist_amp[1..3]`, N·m.
+        pub amp: [f64; 3] = [6.0, 4.0, 8.0] => "dist_amp" parameter {
+            unit: "N.m", finite, describe: "Amplitude of the sinusoidal disturbance"
+        },
+        /// `dist_omega[1..3]`, rad/s.
+        pub omega: [f64; 3] = [2.0, 3.0, 1.0] => "dist_omega" parameter {
+            unit: "rad/s", finite, describe: "Angular frequency of the sinusoidal disturbance"
+        },
+        /// `dist_phase[1..3]`, rad.
+        pub phase: [f64; 3] = [0.0, 0.1, 0.3] => "dist_phase" parameter {
+            unit: "rad", finite, describe: "Phase of the sinusoidal disturbance"
+        },
     }
 }
 

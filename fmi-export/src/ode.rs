@@ -1,8 +1,10 @@
-//! Adaptive embedded Runge–Kutta integrator (Dormand–Prince 5(4), "DOPRI5").
+//! Adaptive embedded Runge–Kutta integrator (Dormand–Prince 5(4), "DOPRI5"), the layer's
+//! stepper for continuous states ([`crate::continuous`] puts it behind a trait; it moved here
+//! from the plant crate unchanged, so the plant's numbers are bit for bit those of before).
 //!
 //! # Why this method
 //!
-//! The plant is advanced once per communication step (1 ms in every scenario) with the input
+//! It was chosen for the pendulum plant, which is advanced once per communication step (1 ms in every scenario) with the input
 //! `u` held constant and the disturbance `d(t)` a smooth sinusoid, so inside one
 //! [`integrate`] call the right-hand side is smooth (analytic) and non-stiff: its fastest
 //! rate is `ω = sqrt(|G(q)|/J)`, about 5–15 rad/s with Table I (G(q) = ∂g/∂q, the spring and
