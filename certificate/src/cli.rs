@@ -4,6 +4,7 @@
 
 use crate::tune::{TuneRequest, set_arguments, ssv, tune};
 use crate::{Certificate, Problem, Reference, Sinusoids, json};
+use fmi_export::VarGroup;
 use std::f64::consts::PI;
 
 /// Whether the controller's law is covered by Proposition 1.
@@ -67,27 +68,29 @@ pub fn settings(items: &[&str]) -> Result<Settings, String> {
             Ok(())
         };
         match (instance, base) {
-            ("plant", "m") => arr(&mut p.plant.m, num()?)?,
-            ("plant", "m0") => arr(&mut p.plant.m0, num()?)?,
-            ("plant", "l") => arr(&mut p.plant.l, num()?)?,
-            ("plant", "l0") => arr(&mut p.plant.l0, num()?)?,
-            ("plant", "D") => arr(&mut p.plant.d, num()?)?,
-            ("plant", "dist_amp") => arr(&mut p.disturbance.amp, num()?)?,
-            ("plant", "dist_omega") => arr(&mut p.disturbance.omega, num()?)?,
-            ("plant", "dist_phase") => arr(&mut p.disturbance.phase, num()?)?,
-            ("plant", "k_L") => p.plant.k_l = num()?,
-            ("plant", "k_R") => p.plant.k_r = num()?,
-            ("plant", "l_L0") => p.plant.l_l0 = num()?,
-            ("plant", "l_R0") => p.plant.l_r0 = num()?,
-            ("plant", "l_L1") => p.plant.l_l1 = num()?,
-            ("plant", "l_L2") => p.plant.l_l2 = num()?,
-            ("plant", "l_R2") => p.plant.l_r2 = num()?,
-            ("plant", "l_R3") => p.plant.l_r3 = num()?,
-            ("plant", "x_L") => p.plant.x_l = num()?,
-            ("plant", "x_R") => p.plant.x_r = num()?,
-            ("plant", "g") => p.plant.g = num()?,
-            // Initial state and the extra input do not enter the certificate.
-            ("plant", "q0" | "qdot0" | "d_ext" | "u") => {}
+            // The plant's variables are looked up in the plant's own table: its parameter
+            // groups set the certificate's plant and disturbance by their FMU names; the rest
+            // (initial state, inputs, tolerance) does not enter the certificate.
+            ("plant", _) => {
+                let table = pendulum_plant::model_info();
+                if table.vr(var).is_none() {
+                    return Err(if table.vr(&format!("{base}[1]")).is_some() {
+                        format!("`{item}`: `{base}` needs an index [1..3]")
+                    } else {
+                        format!(
+                            "`{item}`: `{lhs}` does not enter the certificate (instances: plant, controller)"
+                        )
+                    });
+                }
+                // Only the certificate's own variables must hold a number.
+                let (mut plant, mut dist) = (p.plant.clone(), p.disturbance.clone());
+                if plant.set_by_name(var, 0.0) || dist.set_by_name(var, 0.0) {
+                    let x = num()?;
+                    if !p.plant.set_by_name(var, x) {
+                        p.disturbance.set_by_name(var, x);
+                    }
+                }
+            }
             ("controller", "alpha") => p.gains.alpha = num()?,
             ("controller", "K1") => arr(&mut p.gains.k1, num()?)?,
             ("controller", "K2") => arr(&mut p.gains.k2, num()?)?,
