@@ -19,6 +19,7 @@
 //! There is no global mutable state: every instance owns all it uses, so any
 //! number of instances run in one process, on several threads.
 
+pub mod conformance;
 pub mod continuous;
 pub mod decl;
 pub mod describe;
