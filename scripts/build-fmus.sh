@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Build the release cdylibs and write target/fmu/PendulumPlant.fmu,
-# target/fmu/RiseController.fmu and target/fmu/ClosedLoop.ssp.
+# Build the release cdylibs and write target/fmu/<modelIdentifier>.fmu for every model that
+# fmu-pack lists (PendulumPlant, RiseController, Dahlquist) and target/fmu/ClosedLoop.ssp.
+# The list of models lives in one place, fmu-pack's MODELS (`fmu-pack models` prints it).
 # Usage: scripts/build-fmus.sh [OUT_DIR]   (default: target/fmu)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -10,17 +11,15 @@ release="${CARGO_TARGET_DIR:-$root/target}/release"
 staging="$(mktemp -d)"
 trap 'rm -rf "$staging"' EXIT
 
+cargo build --release -q -p fmu-pack
 # One cargo invocation per FMU, staged right after its build: feature `export` (the fmi2 C
 # symbols) must not reach another crate through feature unification, or a cdylib would carry
 # two copies of the fmi2 symbols.
-stage() { # package lib-name model-identifier describe-binary
-    cargo build --release -q -p "$1" --features "$1/export"
-    local dir="$staging/$3"
+while read -r package lib id describe; do
+    cargo build --release -q -p "$package" --features "$package/export"
+    dir="$staging/$id"
     mkdir -p "$dir/binaries/linux64"
-    "$release/$4" "$dir"
-    cp "$release/lib$2.so" "$dir/binaries/linux64/$3.so"
-}
-stage fmu-plant pendulum_plant PendulumPlant describe-plant
-stage fmu-controller rise_controller RiseController describe-controller
-cargo build --release -q -p fmu-pack
-"$release/fmu-pack" "$out" "$staging/PendulumPlant" "$staging/RiseController"
+    "$release/$describe" "$dir"
+    cp "$release/lib$lib.so" "$dir/binaries/linux64/$id.so"
+done < <("$release/fmu-pack" models)
+"$release/fmu-pack" "$out" "$staging"

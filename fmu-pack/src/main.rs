@@ -1,6 +1,8 @@
-//! `fmu-pack OUT_DIR PLANT_DIR CONTROLLER_DIR`: zip two staged FMU folders
-//! (modelDescription.xml, binaries/linux64/<id>.so, documentation/) into
-//! `OUT_DIR/<modelIdentifier>.fmu` and write `OUT_DIR/ClosedLoop.ssp`.
+//! `fmu-pack OUT_DIR STAGING_DIR`: zip the staged FMU folders `STAGING_DIR/<modelIdentifier>`
+//! (modelDescription.xml, binaries/linux64/<id>.so, documentation/) of every model in
+//! [`MODELS`] into `OUT_DIR/<modelIdentifier>.fmu` and write `OUT_DIR/ClosedLoop.ssp` (plant
+//! and controller only). `fmu-pack models` prints [`MODELS`], one model a line, for
+//! scripts/build-fmus.sh: the list of the project's FMUs lives here and nowhere else.
 //!
 //! The staged modelDescription.xml files are written by each model crate's
 //! `describe-*` binary from the table its FMU binary serves; this tool reads
@@ -13,23 +15,93 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use zip::write::SimpleFileOptions;
 
+/// One FMU of the project: how scripts/build-fmus.sh builds and stages it.
+struct ModelCrate {
+    /// The cargo package (built with feature `<package>/export`).
+    package: &'static str,
+    /// The library name: the cdylib is `lib<lib>.so`.
+    lib: &'static str,
+    /// The modelIdentifier: the archive is `<id>.fmu`, the binary `binaries/linux64/<id>.so`.
+    id: &'static str,
+    /// The binary of the package that writes modelDescription.xml and documentation/.
+    describe: &'static str,
+}
+
+/// Every FMU the project builds. To add a model, add its line here (see ARCHITECTURE.md,
+/// "How to add a model").
+const MODELS: &[ModelCrate] = &[
+    ModelCrate {
+        package: "fmu-plant",
+        lib: "pendulum_plant",
+        id: "PendulumPlant",
+        describe: "describe-plant",
+    },
+    ModelCrate {
+        package: "fmu-controller",
+        lib: "rise_controller",
+        id: "RiseController",
+        describe: "describe-controller",
+    },
+    ModelCrate {
+        package: "fmu-dahlquist",
+        lib: "dahlquist",
+        id: "Dahlquist",
+        describe: "describe-dahlquist",
+    },
+];
+
+/// The components of ClosedLoop.ssp: (component name, modelIdentifier).
+const PLANT: &str = "PendulumPlant";
+const CONTROLLER: &str = "RiseController";
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let [_, out, plant, controller] = args.as_slice() else {
-        eprintln!("usage: fmu-pack OUT_DIR PLANT_DIR CONTROLLER_DIR");
-        std::process::exit(2);
-    };
-    if let Err(e) = run(Path::new(out), Path::new(plant), Path::new(controller)) {
-        eprintln!("fmu-pack: {e}");
-        std::process::exit(1);
+    match args.as_slice() {
+        [_, cmd] if cmd == "models" => {
+            for m in MODELS {
+                println!("{} {} {} {}", m.package, m.lib, m.id, m.describe);
+            }
+        }
+        [_, out, staging] => {
+            if let Err(e) = run(Path::new(out), Path::new(staging)) {
+                eprintln!("fmu-pack: {e}");
+                std::process::exit(1);
+            }
+        }
+        _ => {
+            eprintln!("usage: fmu-pack OUT_DIR STAGING_DIR | fmu-pack models");
+            std::process::exit(2);
+        }
     }
 }
 
-fn run(out: &Path, plant_dir: &Path, controller_dir: &Path) -> Result<(), String> {
+fn run(out: &Path, staging: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let (plant, plant_fmu) = pack_fmu(out, plant_dir)?;
-    let (controller, controller_fmu) = pack_fmu(out, controller_dir)?;
-    write_ssp(out, (&plant, &plant_fmu), (&controller, &controller_fmu))
+    let mut packed = Vec::new();
+    for m in MODELS {
+        let (md, fmu) = pack_fmu(out, &staging.join(m.id))?;
+        let id = md
+            .co_simulation
+            .as_ref()
+            .map(|cs| cs.model_identifier.as_str())
+            .unwrap_or_default();
+        if id != m.id {
+            return Err(format!(
+                "{}: modelIdentifier {id}, expected {}",
+                staging.join(m.id).display(),
+                m.id
+            ));
+        }
+        packed.push((m.id, md, fmu));
+    }
+    let find = |id: &str| {
+        packed
+            .iter()
+            .find(|(i, _, _)| *i == id)
+            .map(|(_, md, fmu)| (md, fmu.as_path()))
+            .ok_or_else(|| format!("ClosedLoop.ssp needs {id}, which is not in fmu-pack's MODELS"))
+    };
+    write_ssp(out, find(PLANT)?, find(CONTROLLER)?)
 }
 
 fn options() -> SimpleFileOptions {
@@ -160,7 +232,8 @@ fn connectors(md: &ModelDescription, used: &[&str]) -> Result<String, String> {
 /// `org.openmodelica` annotation on `ssd:System` (it refuses a system without one: "[NewSystem]
 /// internal error") and warns about a `ssd:DefaultExperiment` without its own; SSP 1.0 allows
 /// any tool's annotations there and every other tool ignores them (design §6).
-const OMS_NS: &str = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+const OMS_NS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 /// ClosedLoop.ssp: SSP 1.0, the two FMUs as components `plant` and
 /// `controller`; plant q, qdot → controller q, qdot; controller u → plant u; OMSimulator's
