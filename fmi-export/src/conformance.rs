@@ -20,10 +20,13 @@ use crate::snapshot::Snapshot;
 use crate::table::{Causality, VarType, Variability};
 use std::sync::{Arc, Mutex};
 
+/// A log sink that keeps every message as `"category: message"`, for tests.
 #[derive(Clone, Default)]
-struct Log(Arc<Mutex<Vec<String>>>);
+pub struct MemoryLog(pub Arc<Mutex<Vec<String>>>);
 
-impl LogSink for Log {
+type Log = MemoryLog;
+
+impl LogSink for MemoryLog {
     fn log(&self, _: &str, _: Status, category: &str, message: &str) {
         if let Ok(mut l) = self.0.lock() {
             l.push(format!("{category}: {message}"));
@@ -31,8 +34,9 @@ impl LogSink for Log {
     }
 }
 
-impl Log {
-    fn last(&self) -> String {
+impl MemoryLog {
+    /// The last message, or "".
+    pub fn last(&self) -> String {
         self.0
             .lock()
             .map(|l| l.last().cloned().unwrap_or_default())

@@ -15,18 +15,13 @@ variables! {
     /// The measured signals and the external reference.
     #[derive(Clone, Debug, PartialEq)]
     pub struct Inputs / InputsVrs {
-        pub q: [f64; 3] = [0.0; 3] => "q" input {
-            unit: "rad", finite, describe: "Measured angle"
-        },
-        pub qdot: [f64; 3] = [0.0; 3] => "qdot" input {
-            unit: "rad/s", finite, describe: "Measured angular velocity"
-        },
+        pub q: [f64; 3] = [0.0; 3] => "q" input { unit: "rad", finite, describe: "Measured angle" },
+        pub qdot: [f64; 3] = [0.0; 3] => "qdot" input { unit: "rad/s", finite, describe: "Measured angular velocity" },
         pub q_d: [f64; 3] = [0.0; 3] => "q_d" input {
             unit: "rad", finite, describe: "Desired angle (used only when reference = external)"
         },
         pub qdot_d: [f64; 3] = [0.0; 3] => "qdot_d" input {
-            unit: "rad/s", finite,
-            describe: "Desired angular velocity (used only when reference = external)"
+            unit: "rad/s", finite, describe: "Desired angular velocity (used only when reference = external)"
         },
     }
 }

@@ -1,20 +1,9 @@
 //! The controller through the export layer (no C ABI): its generated
 //! description, the sampled-data contract, and parameter checks.
 
-use fmi_export::{Instance, LogSink, Model, Status};
+use fmi_export::conformance::MemoryLog as Log;
+use fmi_export::{Instance, Model, Status};
 use rise_controller::{RiseController, vars};
-use std::sync::{Arc, Mutex};
-
-#[derive(Clone, Default)]
-struct Log(Arc<Mutex<Vec<String>>>);
-impl LogSink for Log {
-    fn log(&self, _: &str, _: Status, category: &str, message: &str) {
-        self.0
-            .lock()
-            .unwrap()
-            .push(format!("{category}: {message}"));
-    }
-}
 
 fn vr(v: &[usize]) -> Vec<u32> {
     v.iter().map(|&x| x as u32).collect()

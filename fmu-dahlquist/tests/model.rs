@@ -55,14 +55,17 @@ fn bad_parameters_are_refused_by_name() {
 
 #[test]
 fn description_declares_what_the_contract_needs() {
-    let xml = Dahlquist::info().model_description_xml();
-    for s in [
-        "modelIdentifier=\"Dahlquist\"",
-        "name=\"k\"",
-        "name=\"x0\"",
-        "name=\"x\"",
-        "unit=\"1/s\"",
-    ] {
-        assert!(xml.contains(s), "{s}");
-    }
+    let md = Dahlquist::info().model_description();
+    let id = md
+        .co_simulation
+        .as_ref()
+        .map(|cs| cs.model_identifier.as_str());
+    assert_eq!(id, Some("Dahlquist"));
+    let names: Vec<&str> = md.model_variables.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(names, ["k", "x0", "x"], "value references 0, 1, 2");
+    assert!(
+        Dahlquist::info()
+            .model_description_xml()
+            .contains("unit=\"1/s\"")
+    );
 }

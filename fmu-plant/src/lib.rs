@@ -85,15 +85,12 @@ fn total_disturbance(dist: &Disturbance, t: f64, d_ext: &[f64; 3]) -> [f64; 3] {
 }
 
 variables! {
-    /// The inputs, held over each communication step.
+    /// The inputs, held over each communication step (start 0).
     #[derive(Clone, Debug, PartialEq)]
     pub struct Inputs / InputsVrs {
-        pub u: [f64; 3] = [0.0; 3] => "u" input {
-            unit: "N.m", finite, describe: "Control torque, held over the step"
-        },
-        pub d_ext: [f64; 3] = [0.0; 3] => "d_ext" input {
-            unit: "N.m", finite,
-            describe: "Extra disturbance torque, added to d, held over the step"
+        pub u: [f64; 3] => "u" input { start: 0.0, unit: "N.m", finite, describe: "Control torque, held over the step" },
+        pub d_ext: [f64; 3] => "d_ext" input {
+            start: 0.0, unit: "N.m", finite, describe: "Extra disturbance torque, added to d, held over the step"
         },
     }
 }

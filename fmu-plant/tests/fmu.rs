@@ -1,19 +1,8 @@
 //! The plant through the export layer (no C ABI): generated description and parameter checks.
 
-use fmi_export::{Instance, LogSink, Model, Status};
+use fmi_export::conformance::MemoryLog as Log;
+use fmi_export::{Instance, Model, Status};
 use pendulum_plant::{PendulumPlant, Plant, vars};
-use std::sync::{Arc, Mutex};
-
-#[derive(Clone, Default)]
-struct Log(Arc<Mutex<Vec<String>>>);
-impl LogSink for Log {
-    fn log(&self, _: &str, _: Status, category: &str, message: &str) {
-        self.0
-            .lock()
-            .unwrap()
-            .push(format!("{category}: {message}"));
-    }
-}
 
 #[test]
 fn description_is_valid() {

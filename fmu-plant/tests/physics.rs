@@ -300,12 +300,12 @@ fn energy_is_conserved_without_friction_and_input() {
         d: [0.0; 3],
         ..PlantParams::default()
     };
+    let energy =
+        |x: &[f64; 6]| p.kinetic_energy(&[x[3], x[4], x[5]]) + p.potential(&[x[0], x[1], x[2]]);
     let quiet = Disturbance {
         amp: [0.0; 3],
         ..Disturbance::default()
     };
-    let energy =
-        |x: &[f64; 6]| p.kinetic_energy(&[x[3], x[4], x[5]]) + p.potential(&[x[0], x[1], x[2]]);
     let mut stats = OdeStats::default();
     let tol = Tolerance::uniform(DEFAULT_TOLERANCE);
     let run = run_loop(
@@ -344,12 +344,12 @@ fn friction_dissipates_energy() {
         d: [0.05, 0.08, 0.02],
         ..PlantParams::default()
     };
+    let energy =
+        |x: &[f64; 6]| p.kinetic_energy(&[x[3], x[4], x[5]]) + p.potential(&[x[0], x[1], x[2]]);
     let quiet = Disturbance {
         amp: [0.0; 3],
         ..Disturbance::default()
     };
-    let energy =
-        |x: &[f64; 6]| p.kinetic_energy(&[x[3], x[4], x[5]]) + p.potential(&[x[0], x[1], x[2]]);
     let mut stats = OdeStats::default();
     let run = run_loop(
         &p,
