@@ -14,7 +14,9 @@
 //!   table, logging with categories;
 //! - [`snapshot`]: fmi2Get/SetFMUstate and versioned, size-checked serialisation;
 //! - [`ffi`]: the C ABI, where every entry point checks its pointers and
-//!   catches panics, so nothing unwinds into the master.
+//!   catches panics, so nothing unwinds into the master;
+//! - [`conformance`]: the layer's contract checked in process for any model, run by every
+//!   model crate's tests.
 //!
 //! There is no global mutable state: every instance owns all it uses, so any
 //! number of instances run in one process, on several threads.

@@ -334,3 +334,8 @@ fn debug_logging_categories() {
     i.exit_initialization_mode();
     assert!(log.0.lock().unwrap().iter().all(|l| l.1 != "logEvents"));
 }
+
+#[test]
+fn toy_passes_the_layers_conformance_checks() {
+    fmi_export::conformance::check::<Toy>().unwrap();
+}
