@@ -565,7 +565,7 @@ fn deeply_nested_model_description_is_refused_with_its_line() {
         &[Entry::File("modelDescription.xml", xml.as_bytes())],
     );
     let error = Fmu::open_with(
-        &scratch.path().join("deep.fmu"),
+        scratch.path().join("deep.fmu"),
         &scratch.options(1 << 30, 100),
     )
     .expect_err("too deep");
