@@ -2,28 +2,20 @@
 //! CSV, exit codes (2 usage, 3 load/validation, 4 simulation), error messages that name
 //! what is at fault, `info`, `scenarios`, `report`, and the CSV options.
 
+#[path = "support/project_fmus.rs"]
+mod project_fmus;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 use cosim::results::Results;
 
-/// `target/fmu`, with the archives built by `scripts/build-fmus.sh` if they are missing.
+/// `target/fmu`, every archive rebuilt first if it is missing or stale.
 fn fmu_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let dir = root.join("target/fmu");
-        let needed = ["ClosedLoop.ssp", "PendulumPlant.fmu", "RiseController.fmu"];
-        if !needed.iter().all(|f| dir.join(f).is_file()) {
-            let status = Command::new("bash")
-                .arg(root.join("scripts/build-fmus.sh"))
-                .current_dir(root)
-                .status()
-                .expect("run scripts/build-fmus.sh");
-            assert!(status.success(), "scripts/build-fmus.sh failed");
-        }
-        dir
+        project_fmus::ssp_path();
+        project_fmus::fmu_dir()
     })
 }
 
@@ -230,7 +222,8 @@ fn an_fmu_failure_exits_with_4_and_keeps_the_rows() {
         "{e}"
     );
     let r = Results::read_csv(&out).expect("the rows before the failure");
-    assert!(r.len() > 10 && r.len() < 1001, "{} rows", r.len());
+    // Deterministic: the integrator gives up in the step from t = 0.108 s (109 rows kept).
+    assert_eq!(r.len(), 109, "{} rows", r.len());
     assert!(
         e.contains(&format!("the {} rows up to t = ", r.len())),
         "{e}"

@@ -3,6 +3,8 @@
 //! controller of `ClosedLoop.ssp` and run through `simulate`, pass `gains`; an unknown `--set`
 //! variable is refused with exit code 3 and named.
 
+#[path = "support/project_fmus.rs"]
+mod project_fmus;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -12,22 +14,12 @@ use cosim::results::Results;
 
 // --- running the binary ------------------------------------------------------------------
 
-/// `target/fmu`, with the archives built by `scripts/build-fmus.sh` if they are missing.
+/// `target/fmu`, every archive rebuilt first if it is missing or stale.
 fn fmu_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let dir = root.join("target/fmu");
-        let needed = ["ClosedLoop.ssp", "PendulumPlant.fmu", "RiseController.fmu"];
-        if !needed.iter().all(|f| dir.join(f).is_file()) {
-            let status = Command::new("bash")
-                .arg(root.join("scripts/build-fmus.sh"))
-                .current_dir(root)
-                .status()
-                .expect("run scripts/build-fmus.sh");
-            assert!(status.success(), "scripts/build-fmus.sh failed");
-        }
-        dir
+        project_fmus::ssp_path();
+        project_fmus::fmu_dir()
     })
 }
 

@@ -1,20 +1,13 @@
 //! The example model (fmu-dahlquist) in rise-cosim: `simulate` of target/fmu/Dahlquist.fmu
 //! (built by scripts/build-fmus.sh) follows the analytic solution x0 exp(-k t).
 
+#[path = "support/project_fmus.rs"]
+mod project_fmus;
 use std::path::PathBuf;
 use std::process::Command;
 
 fn fmu() -> PathBuf {
-    let dir = std::env::var_os("RISE_FMU_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu"));
-    let path = dir.join("Dahlquist.fmu");
-    assert!(
-        path.is_file(),
-        "{} missing: run scripts/build-fmus.sh",
-        path.display()
-    );
-    path
+    project_fmus::fmu_path("Dahlquist")
 }
 
 #[test]

@@ -3,7 +3,8 @@
 
 mod support;
 
-use std::path::Path;
+#[path = "support/project_fmus.rs"]
+mod project_fmus;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -362,18 +363,10 @@ fn names_with_nul_are_refused() {
     assert!(matches!(error, Error::InteriorNul { .. }), "{error:?}");
 }
 
-/// The project's plant FMU, built by `scripts/build-fmus.sh`. Skipped (with a note)
-/// when it has not been built, never faked.
+/// The project's plant FMU, rebuilt by `scripts/build-fmus.sh` when missing or stale.
 #[test]
 fn pendulum_plant_fmu_runs_and_saves_state() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu/PendulumPlant.fmu");
-    if !path.exists() {
-        eprintln!(
-            "note: {} not built (run scripts/build-fmus.sh); skipping the plant FMU test",
-            path.display()
-        );
-        return;
-    }
+    let path = project_fmus::fmu_path("PendulumPlant");
     let fmu = Fmu::open(&path).unwrap();
     assert_eq!(fmu.model_identifier(), "PendulumPlant");
     assert_eq!(fmu.library().version(), "2.0");
@@ -444,11 +437,9 @@ fn pendulum_plant_fmu_runs_and_saves_state() {
 /// Every FMU `scripts/build-fmus.sh` wrote opens, instantiates and initialises.
 #[test]
 fn every_built_fmu_opens_and_initialises() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("note: {} does not exist; skipping", dir.display());
-        return;
-    };
+    let dir = project_fmus::fmu_dir();
+    project_fmus::ssp_path();
+    let entries = std::fs::read_dir(&dir).expect("target/fmu after the build");
     for entry in entries {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "ssp") {

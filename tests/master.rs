@@ -3,8 +3,9 @@
 //! exact communication points, single-FMU systems, SSD/SSV parameter bindings, connection
 //! checks and algebraic-loop detection.
 
+#[path = "support/project_fmus.rs"]
+mod project_fmus;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
 
 use cosim::fmi2::null_sink;
@@ -14,22 +15,12 @@ use cosim::system::System;
 use cosim::{Error, Fmu, Instance};
 use rise_cosim::{scenarios, settings};
 
-/// `target/fmu`, with the archives built by `scripts/build-fmus.sh` if they are missing.
+/// `target/fmu`, every archive rebuilt first if it is missing or stale.
 fn fmu_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let dir = root.join("target/fmu");
-        let needed = ["ClosedLoop.ssp", "PendulumPlant.fmu", "RiseController.fmu"];
-        if !needed.iter().all(|f| dir.join(f).is_file()) {
-            let status = Command::new("bash")
-                .arg(root.join("scripts/build-fmus.sh"))
-                .current_dir(root)
-                .status()
-                .expect("run scripts/build-fmus.sh");
-            assert!(status.success(), "scripts/build-fmus.sh failed");
-        }
-        dir
+        project_fmus::ssp_path();
+        project_fmus::fmu_dir()
     })
 }
 
@@ -337,8 +328,14 @@ fn jacobi_equals_a_hand_written_jacobi_loop_and_lags_one_step() {
         "jacobi vs gauss-seidel, fig2-rise, 20 s: max|q_J - q_GS| = {dq:.3e} rad; \
          max|e| over [15, 20]: GS {e_gs:.3e}, Jacobi {e_jac:.3e}"
     );
-    assert!(dq > 1e-4 && dq < 2e-2, "max|Δq| = {dq:e}");
-    assert!(e_jac < 1e-3, "Jacobi max|e| = {e_jac:e}");
+    // The runs are deterministic to the bit, so the figures are pinned to 3 digits: the
+    // one-step delay moves q by 5.29e-3 rad at most and the final error grows 2.4-fold.
+    assert!((5.28e-3..5.29e-3).contains(&dq), "max|Δq| = {dq:e}");
+    assert!((5.89e-5..5.90e-5).contains(&e_gs), "GS max|e| = {e_gs:e}");
+    assert!(
+        (1.43e-4..1.44e-4).contains(&e_jac),
+        "Jacobi max|e| = {e_jac:e}"
+    );
 }
 
 #[test]
@@ -763,7 +760,9 @@ fn an_fmu_failure_keeps_the_rows_before_it() {
     };
     assert_eq!(source.function, "fmi2DoStep");
     assert!(source.message().is_some_and(|m| !m.is_empty()), "{e}");
-    assert!(*t > 0.0 && *t < 1.0, "failed at {t}");
+    // Deterministic: u = 1e8 N.m spins the pendulum up until the integrator gives up in the
+    // step from t = 0.108 s.
+    assert_eq!(*t, 0.108, "failed at {t}");
     // Every row up to the failing point is kept.
     assert_eq!(r.time().last().copied(), Some(*t));
     assert_eq!(r.len() as f64, (t / 1e-3).round() + 1.0);

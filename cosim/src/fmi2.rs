@@ -92,131 +92,73 @@ macro_rules! fmi2_functions {
 
 fmi2_functions! {
     /// `const char* fmi2GetTypesPlatform(void)`
-    get_types_platform = "fmi2GetTypesPlatform": unsafe extern "C" fn() -> Fmi2String;
+    get_types_platform = "fmi2GetTypesPlatform": functions::fmi2GetTypesPlatformTYPE;
     /// `const char* fmi2GetVersion(void)`
-    get_version = "fmi2GetVersion": unsafe extern "C" fn() -> Fmi2String;
+    get_version = "fmi2GetVersion": functions::fmi2GetVersionTYPE;
     /// `fmi2SetDebugLogging(c, loggingOn, nCategories, categories[])`
-    set_debug_logging = "fmi2SetDebugLogging":
-        unsafe extern "C" fn(Fmi2Component, Fmi2Boolean, usize, *const Fmi2String) -> Fmi2Status;
+    set_debug_logging = "fmi2SetDebugLogging": functions::fmi2SetDebugLoggingTYPE;
     /// `fmi2Instantiate(instanceName, fmuType, guid, resourceLocation, functions, visible, loggingOn)`
-    instantiate = "fmi2Instantiate": unsafe extern "C" fn(
-        Fmi2String,
-        Fmi2Type,
-        Fmi2String,
-        Fmi2String,
-        *const Fmi2CallbackFunctions,
-        Fmi2Boolean,
-        Fmi2Boolean,
-    ) -> Fmi2Component;
+    instantiate = "fmi2Instantiate": functions::fmi2InstantiateTYPE;
     /// `fmi2FreeInstance(c)`
-    free_instance = "fmi2FreeInstance": unsafe extern "C" fn(Fmi2Component);
+    free_instance = "fmi2FreeInstance": functions::fmi2FreeInstanceTYPE;
     /// `fmi2SetupExperiment(c, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime)`
-    setup_experiment = "fmi2SetupExperiment": unsafe extern "C" fn(
-        Fmi2Component,
-        Fmi2Boolean,
-        Fmi2Real,
-        Fmi2Real,
-        Fmi2Boolean,
-        Fmi2Real,
-    ) -> Fmi2Status;
+    setup_experiment = "fmi2SetupExperiment": functions::fmi2SetupExperimentTYPE;
     /// `fmi2EnterInitializationMode(c)`
-    enter_initialization_mode = "fmi2EnterInitializationMode":
-        unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+    enter_initialization_mode = "fmi2EnterInitializationMode": functions::fmi2EnterInitializationModeTYPE;
     /// `fmi2ExitInitializationMode(c)`
-    exit_initialization_mode = "fmi2ExitInitializationMode":
-        unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+    exit_initialization_mode = "fmi2ExitInitializationMode": functions::fmi2ExitInitializationModeTYPE;
     /// `fmi2Terminate(c)`
-    terminate = "fmi2Terminate": unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+    terminate = "fmi2Terminate": functions::fmi2TerminateTYPE;
     /// `fmi2Reset(c)`
-    reset = "fmi2Reset": unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+    reset = "fmi2Reset": functions::fmi2ResetTYPE;
     /// `fmi2GetReal(c, vr[], nvr, value[])`
-    get_real = "fmi2GetReal": unsafe extern "C" fn(
-        Fmi2Component, *const Fmi2ValueReference, usize, *mut Fmi2Real) -> Fmi2Status;
+    get_real = "fmi2GetReal": functions::fmi2GetRealTYPE;
     /// `fmi2GetInteger(c, vr[], nvr, value[])`
-    get_integer = "fmi2GetInteger": unsafe extern "C" fn(
-        Fmi2Component, *const Fmi2ValueReference, usize, *mut Fmi2Integer) -> Fmi2Status;
+    get_integer = "fmi2GetInteger": functions::fmi2GetIntegerTYPE;
     /// `fmi2GetBoolean(c, vr[], nvr, value[])`
-    get_boolean = "fmi2GetBoolean": unsafe extern "C" fn(
-        Fmi2Component, *const Fmi2ValueReference, usize, *mut Fmi2Boolean) -> Fmi2Status;
+    get_boolean = "fmi2GetBoolean": functions::fmi2GetBooleanTYPE;
     /// `fmi2GetString(c, vr[], nvr, value[])`
-    get_string = "fmi2GetString": unsafe extern "C" fn(
-        Fmi2Component, *const Fmi2ValueReference, usize, *mut Fmi2String) -> Fmi2Status;
+    get_string = "fmi2GetString": functions::fmi2GetStringTYPE;
     /// `fmi2SetReal(c, vr[], nvr, value[])`
-    set_real = "fmi2SetReal": unsafe extern "C" fn(
-        Fmi2Component, *const Fmi2ValueReference, usize, *const Fmi2Real) -> Fmi2Status;
+    set_real = "fmi2SetReal": functions::fmi2SetRealTYPE;
     /// `fmi2SetInteger(c, vr[], nvr, value[])`
-    set_integer = "fmi2SetInteger": unsafe extern "C" fn(
-        Fmi2Component, *const Fmi2ValueReference, usize, *const Fmi2Integer) -> Fmi2Status;
+    set_integer = "fmi2SetInteger": functions::fmi2SetIntegerTYPE;
     /// `fmi2SetBoolean(c, vr[], nvr, value[])`
-    set_boolean = "fmi2SetBoolean": unsafe extern "C" fn(
-        Fmi2Component, *const Fmi2ValueReference, usize, *const Fmi2Boolean) -> Fmi2Status;
+    set_boolean = "fmi2SetBoolean": functions::fmi2SetBooleanTYPE;
     /// `fmi2SetString(c, vr[], nvr, value[])`
-    set_string = "fmi2SetString": unsafe extern "C" fn(
-        Fmi2Component, *const Fmi2ValueReference, usize, *const Fmi2String) -> Fmi2Status;
+    set_string = "fmi2SetString": functions::fmi2SetStringTYPE;
     /// `fmi2GetFMUstate(c, &state)`
-    get_fmu_state = "fmi2GetFMUstate":
-        unsafe extern "C" fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2Status;
+    get_fmu_state = "fmi2GetFMUstate": functions::fmi2GetFMUstateTYPE;
     /// `fmi2SetFMUstate(c, state)`
-    set_fmu_state = "fmi2SetFMUstate":
-        unsafe extern "C" fn(Fmi2Component, Fmi2FmuState) -> Fmi2Status;
+    set_fmu_state = "fmi2SetFMUstate": functions::fmi2SetFMUstateTYPE;
     /// `fmi2FreeFMUstate(c, &state)`
-    free_fmu_state = "fmi2FreeFMUstate":
-        unsafe extern "C" fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2Status;
+    free_fmu_state = "fmi2FreeFMUstate": functions::fmi2FreeFMUstateTYPE;
     /// `fmi2SerializedFMUstateSize(c, state, &size)`
-    serialized_fmu_state_size = "fmi2SerializedFMUstateSize":
-        unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut usize) -> Fmi2Status;
+    serialized_fmu_state_size = "fmi2SerializedFMUstateSize": functions::fmi2SerializedFMUstateSizeTYPE;
     /// `fmi2SerializeFMUstate(c, state, bytes[], size)`
-    serialize_fmu_state = "fmi2SerializeFMUstate":
-        unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut Fmi2Byte, usize) -> Fmi2Status;
+    serialize_fmu_state = "fmi2SerializeFMUstate": functions::fmi2SerializeFMUstateTYPE;
     /// `fmi2DeSerializeFMUstate(c, bytes[], size, &state)`
-    deserialize_fmu_state = "fmi2DeSerializeFMUstate": unsafe extern "C" fn(
-        Fmi2Component, *const Fmi2Byte, usize, *mut Fmi2FmuState) -> Fmi2Status;
+    deserialize_fmu_state = "fmi2DeSerializeFMUstate": functions::fmi2DeSerializeFMUstateTYPE;
     /// `fmi2GetDirectionalDerivative(c, vUnknown_ref[], nUnknown, vKnown_ref[], nKnown, dvKnown[], dvUnknown[])`
-    get_directional_derivative = "fmi2GetDirectionalDerivative": unsafe extern "C" fn(
-        Fmi2Component,
-        *const Fmi2ValueReference,
-        usize,
-        *const Fmi2ValueReference,
-        usize,
-        *const Fmi2Real,
-        *mut Fmi2Real,
-    ) -> Fmi2Status;
+    get_directional_derivative = "fmi2GetDirectionalDerivative": functions::fmi2GetDirectionalDerivativeTYPE;
     /// `fmi2SetRealInputDerivatives(c, vr[], nvr, order[], value[])`
-    set_real_input_derivatives = "fmi2SetRealInputDerivatives": unsafe extern "C" fn(
-        Fmi2Component,
-        *const Fmi2ValueReference,
-        usize,
-        *const Fmi2Integer,
-        *const Fmi2Real,
-    ) -> Fmi2Status;
+    set_real_input_derivatives = "fmi2SetRealInputDerivatives": functions::fmi2SetRealInputDerivativesTYPE;
     /// `fmi2GetRealOutputDerivatives(c, vr[], nvr, order[], value[])`
-    get_real_output_derivatives = "fmi2GetRealOutputDerivatives": unsafe extern "C" fn(
-        Fmi2Component,
-        *const Fmi2ValueReference,
-        usize,
-        *const Fmi2Integer,
-        *mut Fmi2Real,
-    ) -> Fmi2Status;
+    get_real_output_derivatives = "fmi2GetRealOutputDerivatives": functions::fmi2GetRealOutputDerivativesTYPE;
     /// `fmi2DoStep(c, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint)`
-    do_step = "fmi2DoStep": unsafe extern "C" fn(
-        Fmi2Component, Fmi2Real, Fmi2Real, Fmi2Boolean) -> Fmi2Status;
+    do_step = "fmi2DoStep": functions::fmi2DoStepTYPE;
     /// `fmi2CancelStep(c)`
-    cancel_step = "fmi2CancelStep": unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+    cancel_step = "fmi2CancelStep": functions::fmi2CancelStepTYPE;
     /// `fmi2GetStatus(c, kind, &value)`
-    get_status = "fmi2GetStatus":
-        unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Status) -> Fmi2Status;
+    get_status = "fmi2GetStatus": functions::fmi2GetStatusTYPE;
     /// `fmi2GetRealStatus(c, kind, &value)`
-    get_real_status = "fmi2GetRealStatus":
-        unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Real) -> Fmi2Status;
+    get_real_status = "fmi2GetRealStatus": functions::fmi2GetRealStatusTYPE;
     /// `fmi2GetIntegerStatus(c, kind, &value)`
-    get_integer_status = "fmi2GetIntegerStatus":
-        unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Integer) -> Fmi2Status;
+    get_integer_status = "fmi2GetIntegerStatus": functions::fmi2GetIntegerStatusTYPE;
     /// `fmi2GetBooleanStatus(c, kind, &value)`
-    get_boolean_status = "fmi2GetBooleanStatus":
-        unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Boolean) -> Fmi2Status;
+    get_boolean_status = "fmi2GetBooleanStatus": functions::fmi2GetBooleanStatusTYPE;
     /// `fmi2GetStringStatus(c, kind, &value)`
-    get_string_status = "fmi2GetStringStatus":
-        unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2String) -> Fmi2Status;
+    get_string_status = "fmi2GetStringStatus": functions::fmi2GetStringStatusTYPE;
 }
 
 /// A status returned by an FMI function.

@@ -1044,6 +1044,43 @@ macro_rules! export_fmi2 {
                     get_status::<M, Fmi2String>(c, "fmi2GetStringStatus", kind, v, |_, _| None)
                 }
             }
+
+            // Every entry point has exactly the standard's type, the one the importer
+            // (cosim) resolves it into: a signature that drifts fails to compile.
+            const _: functions::fmi2GetTypesPlatformTYPE = fmi2GetTypesPlatform;
+            const _: functions::fmi2GetVersionTYPE = fmi2GetVersion;
+            const _: functions::fmi2SetDebugLoggingTYPE = fmi2SetDebugLogging;
+            const _: functions::fmi2InstantiateTYPE = fmi2Instantiate;
+            const _: functions::fmi2FreeInstanceTYPE = fmi2FreeInstance;
+            const _: functions::fmi2SetupExperimentTYPE = fmi2SetupExperiment;
+            const _: functions::fmi2EnterInitializationModeTYPE = fmi2EnterInitializationMode;
+            const _: functions::fmi2ExitInitializationModeTYPE = fmi2ExitInitializationMode;
+            const _: functions::fmi2TerminateTYPE = fmi2Terminate;
+            const _: functions::fmi2ResetTYPE = fmi2Reset;
+            const _: functions::fmi2GetRealTYPE = fmi2GetReal;
+            const _: functions::fmi2GetIntegerTYPE = fmi2GetInteger;
+            const _: functions::fmi2GetBooleanTYPE = fmi2GetBoolean;
+            const _: functions::fmi2GetStringTYPE = fmi2GetString;
+            const _: functions::fmi2SetRealTYPE = fmi2SetReal;
+            const _: functions::fmi2SetIntegerTYPE = fmi2SetInteger;
+            const _: functions::fmi2SetBooleanTYPE = fmi2SetBoolean;
+            const _: functions::fmi2SetStringTYPE = fmi2SetString;
+            const _: functions::fmi2GetFMUstateTYPE = fmi2GetFMUstate;
+            const _: functions::fmi2SetFMUstateTYPE = fmi2SetFMUstate;
+            const _: functions::fmi2FreeFMUstateTYPE = fmi2FreeFMUstate;
+            const _: functions::fmi2SerializedFMUstateSizeTYPE = fmi2SerializedFMUstateSize;
+            const _: functions::fmi2SerializeFMUstateTYPE = fmi2SerializeFMUstate;
+            const _: functions::fmi2DeSerializeFMUstateTYPE = fmi2DeSerializeFMUstate;
+            const _: functions::fmi2GetDirectionalDerivativeTYPE = fmi2GetDirectionalDerivative;
+            const _: functions::fmi2SetRealInputDerivativesTYPE = fmi2SetRealInputDerivatives;
+            const _: functions::fmi2GetRealOutputDerivativesTYPE = fmi2GetRealOutputDerivatives;
+            const _: functions::fmi2DoStepTYPE = fmi2DoStep;
+            const _: functions::fmi2CancelStepTYPE = fmi2CancelStep;
+            const _: functions::fmi2GetStatusTYPE = fmi2GetStatus;
+            const _: functions::fmi2GetRealStatusTYPE = fmi2GetRealStatus;
+            const _: functions::fmi2GetIntegerStatusTYPE = fmi2GetIntegerStatus;
+            const _: functions::fmi2GetBooleanStatusTYPE = fmi2GetBooleanStatus;
+            const _: functions::fmi2GetStringStatusTYPE = fmi2GetStringStatus;
         }
     };
 }

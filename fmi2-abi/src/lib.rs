@@ -84,3 +84,209 @@ pub struct Fmi2CallbackFunctions {
     /// Handed back to `logger` and `step_finished`.
     pub component_environment: Fmi2ComponentEnvironment,
 }
+
+/// The FMI 2.0 function types (`fmi2FunctionTypes.h`), one per C function of the common
+/// and Co-Simulation API. The importer (`cosim`) resolves symbols into these types, and the
+/// exporter (`fmi-export`) checks each of its 34 entry points against them at compile time.
+#[allow(non_camel_case_types)]
+pub mod functions {
+    use super::*;
+
+    /// `const char* fmi2GetTypesPlatform(void)`
+    pub type fmi2GetTypesPlatformTYPE = unsafe extern "C" fn() -> Fmi2String;
+    /// `const char* fmi2GetVersion(void)`
+    pub type fmi2GetVersionTYPE = unsafe extern "C" fn() -> Fmi2String;
+    /// `fmi2SetDebugLogging(c, loggingOn, nCategories, categories[])`
+    pub type fmi2SetDebugLoggingTYPE =
+        unsafe extern "C" fn(Fmi2Component, Fmi2Boolean, usize, *const Fmi2String) -> Fmi2Status;
+    /// `fmi2Instantiate(instanceName, fmuType, guid, resourceLocation, functions, visible, loggingOn)`
+    pub type fmi2InstantiateTYPE = unsafe extern "C" fn(
+        Fmi2String,
+        Fmi2Type,
+        Fmi2String,
+        Fmi2String,
+        *const Fmi2CallbackFunctions,
+        Fmi2Boolean,
+        Fmi2Boolean,
+    ) -> Fmi2Component;
+    /// `fmi2FreeInstance(c)`
+    pub type fmi2FreeInstanceTYPE = unsafe extern "C" fn(Fmi2Component);
+    /// `fmi2SetupExperiment(c, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime)`
+    pub type fmi2SetupExperimentTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        Fmi2Boolean,
+        Fmi2Real,
+        Fmi2Real,
+        Fmi2Boolean,
+        Fmi2Real,
+    ) -> Fmi2Status;
+    /// `fmi2EnterInitializationMode(c)`
+    pub type fmi2EnterInitializationModeTYPE = unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+    /// `fmi2ExitInitializationMode(c)`
+    pub type fmi2ExitInitializationModeTYPE = unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+    /// `fmi2Terminate(c)`
+    pub type fmi2TerminateTYPE = unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+    /// `fmi2Reset(c)`
+    pub type fmi2ResetTYPE = unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+    /// `fmi2GetReal(c, vr[], nvr, value[])`
+    pub type fmi2GetRealTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2ValueReference,
+        usize,
+        *mut Fmi2Real,
+    ) -> Fmi2Status;
+    /// `fmi2GetInteger(c, vr[], nvr, value[])`
+    pub type fmi2GetIntegerTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2ValueReference,
+        usize,
+        *mut Fmi2Integer,
+    ) -> Fmi2Status;
+    /// `fmi2GetBoolean(c, vr[], nvr, value[])`
+    pub type fmi2GetBooleanTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2ValueReference,
+        usize,
+        *mut Fmi2Boolean,
+    ) -> Fmi2Status;
+    /// `fmi2GetString(c, vr[], nvr, value[])`
+    pub type fmi2GetStringTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2ValueReference,
+        usize,
+        *mut Fmi2String,
+    ) -> Fmi2Status;
+    /// `fmi2SetReal(c, vr[], nvr, value[])`
+    pub type fmi2SetRealTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2ValueReference,
+        usize,
+        *const Fmi2Real,
+    ) -> Fmi2Status;
+    /// `fmi2SetInteger(c, vr[], nvr, value[])`
+    pub type fmi2SetIntegerTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2ValueReference,
+        usize,
+        *const Fmi2Integer,
+    ) -> Fmi2Status;
+    /// `fmi2SetBoolean(c, vr[], nvr, value[])`
+    pub type fmi2SetBooleanTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2ValueReference,
+        usize,
+        *const Fmi2Boolean,
+    ) -> Fmi2Status;
+    /// `fmi2SetString(c, vr[], nvr, value[])`
+    pub type fmi2SetStringTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2ValueReference,
+        usize,
+        *const Fmi2String,
+    ) -> Fmi2Status;
+    /// `fmi2GetFMUstate(c, &state)`
+    pub type fmi2GetFMUstateTYPE =
+        unsafe extern "C" fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2Status;
+    /// `fmi2SetFMUstate(c, state)`
+    pub type fmi2SetFMUstateTYPE = unsafe extern "C" fn(Fmi2Component, Fmi2FmuState) -> Fmi2Status;
+    /// `fmi2FreeFMUstate(c, &state)`
+    pub type fmi2FreeFMUstateTYPE =
+        unsafe extern "C" fn(Fmi2Component, *mut Fmi2FmuState) -> Fmi2Status;
+    /// `fmi2SerializedFMUstateSize(c, state, &size)`
+    pub type fmi2SerializedFMUstateSizeTYPE =
+        unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut usize) -> Fmi2Status;
+    /// `fmi2SerializeFMUstate(c, state, bytes[], size)`
+    pub type fmi2SerializeFMUstateTYPE =
+        unsafe extern "C" fn(Fmi2Component, Fmi2FmuState, *mut Fmi2Byte, usize) -> Fmi2Status;
+    /// `fmi2DeSerializeFMUstate(c, bytes[], size, &state)`
+    pub type fmi2DeSerializeFMUstateTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2Byte,
+        usize,
+        *mut Fmi2FmuState,
+    ) -> Fmi2Status;
+    /// `fmi2GetDirectionalDerivative(c, vUnknown_ref[], nUnknown, vKnown_ref[], nKnown, dvKnown[], dvUnknown[])`
+    pub type fmi2GetDirectionalDerivativeTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2ValueReference,
+        usize,
+        *const Fmi2ValueReference,
+        usize,
+        *const Fmi2Real,
+        *mut Fmi2Real,
+    ) -> Fmi2Status;
+    /// `fmi2SetRealInputDerivatives(c, vr[], nvr, order[], value[])`
+    pub type fmi2SetRealInputDerivativesTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2ValueReference,
+        usize,
+        *const Fmi2Integer,
+        *const Fmi2Real,
+    ) -> Fmi2Status;
+    /// `fmi2GetRealOutputDerivatives(c, vr[], nvr, order[], value[])`
+    pub type fmi2GetRealOutputDerivativesTYPE = unsafe extern "C" fn(
+        Fmi2Component,
+        *const Fmi2ValueReference,
+        usize,
+        *const Fmi2Integer,
+        *mut Fmi2Real,
+    ) -> Fmi2Status;
+    /// `fmi2DoStep(c, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint)`
+    pub type fmi2DoStepTYPE =
+        unsafe extern "C" fn(Fmi2Component, Fmi2Real, Fmi2Real, Fmi2Boolean) -> Fmi2Status;
+    /// `fmi2CancelStep(c)`
+    pub type fmi2CancelStepTYPE = unsafe extern "C" fn(Fmi2Component) -> Fmi2Status;
+    /// `fmi2GetStatus(c, kind, &value)`
+    pub type fmi2GetStatusTYPE =
+        unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Status) -> Fmi2Status;
+    /// `fmi2GetRealStatus(c, kind, &value)`
+    pub type fmi2GetRealStatusTYPE =
+        unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Real) -> Fmi2Status;
+    /// `fmi2GetIntegerStatus(c, kind, &value)`
+    pub type fmi2GetIntegerStatusTYPE =
+        unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Integer) -> Fmi2Status;
+    /// `fmi2GetBooleanStatus(c, kind, &value)`
+    pub type fmi2GetBooleanStatusTYPE =
+        unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2Boolean) -> Fmi2Status;
+    /// `fmi2GetStringStatus(c, kind, &value)`
+    pub type fmi2GetStringStatusTYPE =
+        unsafe extern "C" fn(Fmi2Component, Fmi2StatusKind, *mut Fmi2String) -> Fmi2Status;
+
+    /// Every symbol name, in the order of `fmi2Functions.h`.
+    pub const SYMBOLS: [&str; 34] = [
+        "fmi2GetTypesPlatform",
+        "fmi2GetVersion",
+        "fmi2SetDebugLogging",
+        "fmi2Instantiate",
+        "fmi2FreeInstance",
+        "fmi2SetupExperiment",
+        "fmi2EnterInitializationMode",
+        "fmi2ExitInitializationMode",
+        "fmi2Terminate",
+        "fmi2Reset",
+        "fmi2GetReal",
+        "fmi2GetInteger",
+        "fmi2GetBoolean",
+        "fmi2GetString",
+        "fmi2SetReal",
+        "fmi2SetInteger",
+        "fmi2SetBoolean",
+        "fmi2SetString",
+        "fmi2GetFMUstate",
+        "fmi2SetFMUstate",
+        "fmi2FreeFMUstate",
+        "fmi2SerializedFMUstateSize",
+        "fmi2SerializeFMUstate",
+        "fmi2DeSerializeFMUstate",
+        "fmi2GetDirectionalDerivative",
+        "fmi2SetRealInputDerivatives",
+        "fmi2GetRealOutputDerivatives",
+        "fmi2DoStep",
+        "fmi2CancelStep",
+        "fmi2GetStatus",
+        "fmi2GetRealStatus",
+        "fmi2GetIntegerStatus",
+        "fmi2GetBooleanStatus",
+        "fmi2GetStringStatus",
+    ];
+}

@@ -1,6 +1,7 @@
-//! The project's own FMUs (`target/fmu/PendulumPlant.fmu`, `target/fmu/RiseController.fmu`),
-//! built by `scripts/build-fmus.sh` when they are missing or older than the sources they are
-//! made from. The build runs at most once per test process (`OnceLock`) and under an
+//! The project's own archives (`target/fmu/<modelIdentifier>.fmu` for every model fmu-pack
+//! lists, and `target/fmu/ClosedLoop.ssp`), built by `scripts/build-fmus.sh` when one is
+//! missing or older than the sources it is made from: the one helper every test uses, so no
+//! test runs against stale FMUs after a model edit. The build runs at most once per test process (`OnceLock`) and under an
 //! exclusive `flock` on `target/fmu-build.lock`, so parallel tests and test binaries never
 //! race on the archives.
 //!
@@ -14,16 +15,44 @@ use std::process::Command;
 use std::sync::OnceLock;
 use std::time::SystemTime;
 
-/// The crates and files whose changes change the FMU archives.
+/// The crates and files whose changes change the FMU archives (besides every `fmu-*`
+/// model crate, found by [`sources`]).
 const SOURCES: &[&str] = &[
     "fmi-export",
-    "fmu-plant",
-    "fmu-controller",
+    "fmi2-abi",
     "fmu-pack",
     "modelDescription",
+    "certificate",
     "scripts/build-fmus.sh",
     "Cargo.lock",
 ];
+
+/// Every archive the build writes: one per model of fmu-pack's list (read from its source,
+/// where the list lives), and the SSP.
+pub fn archives() -> Vec<String> {
+    let pack = fs::read_to_string(root().join("fmu-pack/src/main.rs")).unwrap_or_default();
+    let mut out: Vec<String> = pack
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("id: \""))
+        .filter_map(|l| l.strip_suffix("\","))
+        .map(|id| format!("{id}.fmu"))
+        .collect();
+    assert!(!out.is_empty(), "no model found in fmu-pack/src/main.rs");
+    out.push("ClosedLoop.ssp".to_owned());
+    out
+}
+
+fn sources() -> Vec<PathBuf> {
+    let mut out: Vec<PathBuf> = SOURCES.iter().map(|s| root().join(s)).collect();
+    if let Ok(entries) = fs::read_dir(root()) {
+        for e in entries.flatten() {
+            if e.file_name().to_string_lossy().starts_with("fmu-") {
+                out.push(e.path());
+            }
+        }
+    }
+    out
+}
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -46,6 +75,12 @@ pub fn fmu_path(model_identifier: &str) -> PathBuf {
     path
 }
 
+/// `target/fmu/ClosedLoop.ssp`, built first if needed.
+pub fn ssp_path() -> PathBuf {
+    fmu_path("PendulumPlant");
+    fmu_dir().join("ClosedLoop.ssp")
+}
+
 fn newest_source() -> Option<SystemTime> {
     fn walk(path: &Path, newest: &mut Option<SystemTime>) {
         let Ok(meta) = fs::metadata(path) else { return };
@@ -63,27 +98,24 @@ fn newest_source() -> Option<SystemTime> {
         }
     }
     let mut newest = None;
-    for source in SOURCES {
-        walk(&root().join(source), &mut newest);
+    for source in sources() {
+        walk(&source, &mut newest);
     }
     newest
 }
 
 fn up_to_date() -> bool {
     let newest = newest_source();
-    ["PendulumPlant", "RiseController", "ClosedLoop"]
-        .iter()
-        .all(|name| {
-            let ext = if *name == "ClosedLoop" { "ssp" } else { "fmu" };
-            let built = fs::metadata(fmu_dir().join(format!("{name}.{ext}")))
-                .and_then(|m| m.modified())
-                .ok();
-            match (built, newest) {
-                (Some(built), Some(newest)) => built >= newest,
-                (Some(_), None) => true,
-                (None, _) => false,
-            }
-        })
+    archives().iter().all(|name| {
+        let built = fs::metadata(fmu_dir().join(name))
+            .and_then(|m| m.modified())
+            .ok();
+        match (built, newest) {
+            (Some(built), Some(newest)) => built >= newest,
+            (Some(_), None) => true,
+            (None, _) => false,
+        }
+    })
 }
 
 fn ensure_built() -> Result<(), String> {
