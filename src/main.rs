@@ -660,7 +660,7 @@ fn info(file: &Path) -> Result<(), Error> {
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("fmu"));
     if is_fmu {
-        let md = read_model_description(file)?;
+        let md = cosim::fmu::read_model_description(file)?;
         out!("{}", describe_fmu(&md, file, ""));
         return Ok(());
     }
@@ -745,30 +745,6 @@ fn opt(x: Option<f64>) -> String {
     x.map_or_else(|| "-".to_owned(), |v| v.to_string())
 }
 
-/// Reads an FMU's modelDescription.xml without loading its binary, so `info` works on
-/// FMUs built for other platforms too.
-fn read_model_description(file: &Path) -> Result<ModelDescription, Error> {
-    let extracted = cosim::archive::extract(file)?;
-    let xml = extracted.path().join("modelDescription.xml");
-    if !xml.is_file() {
-        return Err(Error::MissingModelDescription {
-            location: file.to_path_buf(),
-        });
-    }
-    ModelDescription::from_file(&xml).map_err(|e| {
-        let suffix = format!(" (in {})", xml.display());
-        Error::ModelDescription {
-            file: file.join("modelDescription.xml"),
-            line: e.line,
-            message: e
-                .message
-                .strip_suffix(&suffix)
-                .unwrap_or(&e.message)
-                .to_owned(),
-        }
-    })
-}
-
 fn unit_of(md: &ModelDescription, v: &ScalarVariable) -> String {
     match &v.kind {
         VariableKind::Real(r) => r
@@ -823,20 +799,20 @@ fn type_of(md: &ModelDescription, v: &ScalarVariable) -> String {
 }
 
 fn feedthrough_of(md: &ModelDescription, index: usize) -> String {
-    let Some(u) = md
+    let listed = md
         .model_structure
         .outputs
         .iter()
-        .find(|u| usize::try_from(u.index).ok() == Some(index + 1))
-    else {
+        .any(|u| usize::try_from(u.index).ok() == Some(index + 1));
+    if !listed {
         return String::new();
-    };
-    match &u.dependencies {
+    }
+    match cosim::order::declared_dependencies(md, index) {
         None => "all inputs".to_owned(),
         Some(d) if d.is_empty() => "none".to_owned(),
         Some(d) => d
             .iter()
-            .filter_map(|&i| md.variable_at(i).map(|v| v.name.clone()))
+            .map(|&i| md.model_variables[i].name.clone())
             .collect::<Vec<_>>()
             .join(" "),
     }

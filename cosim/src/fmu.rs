@@ -55,6 +55,57 @@ impl std::fmt::Debug for Fmu {
     }
 }
 
+/// Reads an `.fmu` archive's modelDescription.xml (FMI 2.0) without loading its binary, so
+/// that FMUs built for other platforms can be described too. Errors as [`Fmu::open`]'s.
+pub fn read_model_description(path: impl AsRef<Path>) -> Result<ModelDescription, Error> {
+    let path = path.as_ref();
+    let extracted = archive::extract(path)?;
+    read_description(path, extracted.path())
+}
+
+/// The modelDescription.xml below `root` of the FMU `source`, checked to be FMI 2.0; errors
+/// name the file inside the archive, not the temporary copy.
+fn read_description(source: &Path, root: &Path) -> Result<ModelDescription, Error> {
+    let xml_path = root.join("modelDescription.xml");
+    let label = source.join("modelDescription.xml");
+    if !xml_path.is_file() {
+        return Err(Error::MissingModelDescription {
+            location: source.to_path_buf(),
+        });
+    }
+    // A 1.0 or 3.0 file would fail the typed 2.0 parse with some unrelated complaint;
+    // look at the root element first so the user hears about the version.
+    match peek_fmi_version(&xml_path) {
+        Some(version) if !version.trim().starts_with("2.") => {
+            return Err(Error::UnsupportedFmiVersion {
+                file: label,
+                version,
+            });
+        }
+        _ => {}
+    }
+    let model_description = ModelDescription::from_file(&xml_path).map_err(|e| {
+        let suffix = format!(" (in {})", xml_path.display());
+        let message = e
+            .message
+            .strip_suffix(&suffix)
+            .unwrap_or(&e.message)
+            .to_owned();
+        Error::ModelDescription {
+            file: label.clone(),
+            line: e.line,
+            message,
+        }
+    })?;
+    if !model_description.fmi_version.trim().starts_with("2.") {
+        return Err(Error::UnsupportedFmiVersion {
+            file: label,
+            version: model_description.fmi_version,
+        });
+    }
+    Ok(model_description)
+}
+
 impl Fmu {
     /// Opens an `.fmu` archive with the default extraction limits.
     pub fn open(path: impl AsRef<Path>) -> Result<Fmu, Error> {
@@ -86,45 +137,8 @@ impl Fmu {
         root: PathBuf,
         guard: Option<Arc<dyn std::any::Any + Send + Sync>>,
     ) -> Result<Fmu, Error> {
-        let xml_path = root.join("modelDescription.xml");
+        let model_description = read_description(source, &root)?;
         let label = source.join("modelDescription.xml");
-        if !xml_path.is_file() {
-            return Err(Error::MissingModelDescription {
-                location: source.to_path_buf(),
-            });
-        }
-        // A 1.0 or 3.0 file would fail the typed 2.0 parse with some unrelated complaint;
-        // look at the root element first so the user hears about the version.
-        match peek_fmi_version(&xml_path) {
-            Some(version) if !version.trim().starts_with("2.") => {
-                return Err(Error::UnsupportedFmiVersion {
-                    file: label,
-                    version,
-                });
-            }
-            _ => {}
-        }
-        let model_description = ModelDescription::from_file(&xml_path).map_err(|e| {
-            // The reader names the file it read, which is our temporary copy; we name
-            // the file inside the archive instead.
-            let suffix = format!(" (in {})", xml_path.display());
-            let message = e
-                .message
-                .strip_suffix(&suffix)
-                .unwrap_or(&e.message)
-                .to_owned();
-            Error::ModelDescription {
-                file: label.clone(),
-                line: e.line,
-                message,
-            }
-        })?;
-        if !model_description.fmi_version.trim().starts_with("2.") {
-            return Err(Error::UnsupportedFmiVersion {
-                file: label,
-                version: model_description.fmi_version,
-            });
-        }
         let Some(co_simulation) = model_description.co_simulation.clone() else {
             return Err(Error::NotCoSimulation { file: label });
         };

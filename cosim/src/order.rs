@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use model_description::Causality;
+use model_description::{Causality, ModelDescription};
 
 use crate::system::{System, VarRef};
 
@@ -89,39 +89,41 @@ pub fn dependency_levels(system: &System) -> Result<Vec<usize>, Vec<String>> {
 /// list, means all inputs: the safe assumption).
 pub fn output_dependencies(system: &System, output: VarRef) -> Vec<VarRef> {
     let model = system.components()[output.component].model();
-    let inputs = || {
-        model
-            .model_variables
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| v.causality == Causality::Input)
-            .map(|(i, _)| VarRef {
-                component: output.component,
-                variable: i,
-            })
-            .collect::<Vec<_>>()
+    let inputs: Vec<usize> = match declared_dependencies(model, output.variable) {
+        Some(list) => list
+            .into_iter()
+            .filter(|&i| model.model_variables[i].causality == Causality::Input)
+            .collect(),
+        None => (0..model.model_variables.len())
+            .filter(|&i| model.model_variables[i].causality == Causality::Input)
+            .collect(),
     };
-    let index = output.variable + 1;
-    match model
+    inputs
+        .into_iter()
+        .map(|variable| VarRef {
+            component: output.component,
+            variable,
+        })
+        .collect()
+}
+
+/// What ModelStructure/Outputs declares that output `variable` (an index into
+/// ModelVariables) depends on directly, as indices into ModelVariables: `None` when it
+/// declares nothing (no `dependencies` attribute, or the output is not listed), which FMI
+/// 2.0 reads as "depends on every input"; references outside the list are dropped.
+pub fn declared_dependencies(model: &ModelDescription, variable: usize) -> Option<Vec<usize>> {
+    let unknown = model
         .model_structure
         .outputs
         .iter()
-        .find(|u| usize::try_from(u.index).ok() == Some(index))
-    {
-        Some(unknown) => match &unknown.dependencies {
-            None => inputs(),
-            Some(list) => list
-                .iter()
-                .filter_map(|&d| {
-                    let i = usize::try_from(d).ok()?.checked_sub(1)?;
-                    let v = model.model_variables.get(i)?;
-                    (v.causality == Causality::Input).then_some(VarRef {
-                        component: output.component,
-                        variable: i,
-                    })
-                })
-                .collect(),
-        },
-        None => inputs(),
-    }
+        .find(|u| usize::try_from(u.index).ok() == Some(variable + 1))?;
+    let list = unknown.dependencies.as_ref()?;
+    Some(
+        list.iter()
+            .filter_map(|&d| {
+                let i = usize::try_from(d).ok()?.checked_sub(1)?;
+                (i < model.model_variables.len()).then_some(i)
+            })
+            .collect(),
+    )
 }
