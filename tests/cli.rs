@@ -4,8 +4,12 @@
 
 #[path = "support/project_fmus.rs"]
 mod project_fmus;
+
+#[path = "support/cli.rs"]
+mod cli;
+use cli::{code, rise_cosim, stderr, stdout};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
 use std::sync::OnceLock;
 
 use cosim::results::Results;
@@ -21,26 +25,6 @@ fn fmu_dir() -> &'static Path {
 
 fn ssp() -> PathBuf {
     fmu_dir().join("ClosedLoop.ssp")
-}
-
-fn rise_cosim(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rise-cosim"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run rise-cosim")
-}
-
-fn code(o: &Output) -> i32 {
-    o.status.code().expect("exited (not killed by a signal)")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 fn s(p: &Path) -> &str {

@@ -5,9 +5,13 @@
 
 #[path = "support/project_fmus.rs"]
 mod project_fmus;
+
+#[path = "support/cli.rs"]
+mod cli;
+use cli::{code, rise_cosim, stderr, stdout};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
 use std::sync::OnceLock;
 
 use cosim::results::Results;
@@ -21,26 +25,6 @@ fn fmu_dir() -> &'static Path {
         project_fmus::ssp_path();
         project_fmus::fmu_dir()
     })
-}
-
-fn rise_cosim<S: AsRef<str>>(args: &[S], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rise-cosim"))
-        .args(args.iter().map(AsRef::as_ref))
-        .current_dir(cwd)
-        .output()
-        .expect("run rise-cosim")
-}
-
-fn code(o: &Output) -> i32 {
-    o.status.code().expect("exited (not killed by a signal)")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// Runs `rise-cosim ARGS`, asserts exit code 0 and returns stdout.

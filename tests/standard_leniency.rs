@@ -11,27 +11,14 @@
 mod project_fmus;
 mod support;
 
+#[path = "support/cli.rs"]
+mod cli;
+use cli::{code, rise_cosim, stderr};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use cosim::results::Results;
 use rise_cosim::report::Table;
-
-fn rise_cosim(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rise-cosim"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run rise-cosim")
-}
-
-fn code(o: &Output) -> i32 {
-    o.status.code().expect("exited (not killed by a signal)")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// Runs the fake FMU from 0 to 1 s in steps of 0.125 s with `sets`, into `out.csv`.
 fn run_fake(dir: &Path, sets: &[&str], extra: &[&str]) -> (Output, std::path::PathBuf) {

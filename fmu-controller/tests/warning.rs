@@ -65,9 +65,9 @@ fn a_gain_set_violating_42_is_named_in_the_log_and_the_fmu_still_runs() {
     assert_eq!(c.do_step(0.0, 1e-3), Status::Ok);
 }
 
-#[test]
-fn gains_that_satisfy_the_certificate_give_no_warning() {
-    // Gains tuned for the default plant over the whole torus, stabilisation.
+/// A controller (stabilisation) with gains tuned by the procedure (a)-(d) for the default
+/// plant over the whole torus, so they satisfy the global certificate; in Initialization Mode.
+fn certified_controller(log: &Log, strict: bool) -> Instance<RiseController> {
     let problem = rise_certificate::Problem {
         reference: rise_certificate::Reference::Zero,
         ..Default::default()
@@ -83,9 +83,9 @@ fn gains_that_satisfy_the_certificate_give_no_warning() {
         .unwrap()
         .gains;
     let w = vars();
-    let log = Log::default();
     let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
     c.set_integer(&[w.modes.reference as u32], &[1]);
+    c.set_boolean(&[w.strict.strict_certificate as u32], &[i32::from(strict)]);
     c.set_real(&[w.gains.alpha as u32], &[g.alpha]);
     for (vrs, x) in [
         (w.gains.k1, g.k1),
@@ -97,6 +97,13 @@ fn gains_that_satisfy_the_certificate_give_no_warning() {
         c.set_real(&vrs.map(|v| v as u32), &x);
     }
     c.enter_initialization_mode();
+    c
+}
+
+#[test]
+fn gains_that_satisfy_the_certificate_give_no_warning() {
+    let log = Log::default();
+    let mut c = certified_controller(&log, false);
     assert_eq!(
         c.exit_initialization_mode(),
         Status::Ok,
@@ -182,35 +189,7 @@ fn strict_certificate_refuses_the_papers_gains_naming_the_conditions() {
 
 #[test]
 fn strict_certificate_accepts_certified_gains() {
-    let problem = rise_certificate::Problem {
-        reference: rise_certificate::Reference::Zero,
-        ..Default::default()
-    };
-    let cert = rise_certificate::Certificate::new(&problem);
-    let req = rise_certificate::tune::TuneRequest {
-        alpha: 10.0,
-        k1: None,
-        k3: None,
-        margin: 0.1,
-    };
-    let g = rise_certificate::tune::tune(&req, &cert.scalars)
-        .unwrap()
-        .gains;
-    let w = vars();
     let log = Log::default();
-    let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
-    c.set_integer(&[w.modes.reference as u32], &[1]);
-    c.set_boolean(&[w.strict.strict_certificate as u32], &[1]);
-    c.set_real(&[w.gains.alpha as u32], &[g.alpha]);
-    for (vrs, x) in [
-        (w.gains.k1, g.k1),
-        (w.gains.k2, g.k2),
-        (w.gains.k3, g.k3),
-        (w.gains.k_i, g.k_i),
-        (w.gains.k_rho, g.k_rho),
-    ] {
-        c.set_real(&vrs.map(|v| v as u32), &x);
-    }
-    c.enter_initialization_mode();
+    let mut c = certified_controller(&log, true);
     assert_eq!(c.exit_initialization_mode(), Status::Ok, "{:?}", log.0);
 }

@@ -145,3 +145,33 @@ def rise_cosim() -> RiseCosim:
             pytrace=False,
         )
     return RiseCosim(RISE_COSIM)
+
+
+# fmpy's native logger proxy (fmpy/logging) keeps ONE process-wide target, `s_logger`: every
+# simulate_fmu(..., logger=f) points it at a ctypes thunk of f that dies with that call, and
+# every FMU instantiated with fmpy's default callbacks logs through that same proxy. So after
+# a test that passes its own logger, the next FMU that logs anything (our controller's
+# certificate warnings, always logged) would call freed memory and crash the interpreter.
+# After each test the target is pointed back at a thunk of fmpy's own printLogMessage that
+# lives as long as the session.
+def _restore_fmpy_logger_proxy():
+    from ctypes import byref
+
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
+
+    try:
+        from fmpy.logging import addLoggerProxy
+    except Exception:  # no native proxy on this platform: nothing to restore
+        return
+    global _FMPY_PRINT_THUNK
+    if "_FMPY_PRINT_THUNK" not in globals():
+        _FMPY_PRINT_THUNK = fmi2CallbackLoggerTYPE(printLogMessage)
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = _FMPY_PRINT_THUNK
+    addLoggerProxy(byref(callbacks))
+
+
+@pytest.fixture(autouse=True)
+def _fmpy_logger_proxy_stays_valid():
+    yield
+    _restore_fmpy_logger_proxy()
