@@ -4,7 +4,7 @@
 
 use crate::model::{Experiment, Model, Values};
 use crate::snapshot::Snapshot;
-use crate::table::{LOG_CATEGORIES, SetPhase, VarType};
+use crate::table::{Access, LOG_CATEGORIES, SetPhase, VarType};
 
 /// fmi2Status.
 #[repr(i32)]
@@ -127,20 +127,14 @@ impl Want {
         }
     }
 
-    fn accepts(self, ty: &VarType) -> bool {
+    #[inline]
+    fn accepts(self, access: Access) -> bool {
         match self {
-            Want::Real => *ty == VarType::Real,
-            Want::Integer => matches!(ty, VarType::Integer | VarType::Enumeration(_)),
-            Want::Boolean => *ty == VarType::Boolean,
+            Want::Real => access.kind() == Access::REAL,
+            Want::Integer => matches!(access.kind(), Access::INTEGER | Access::ENUMERATION),
+            Want::Boolean => access.kind() == Access::BOOLEAN,
         }
     }
-}
-
-/// What a value-setting call wants to write.
-enum Written<'a> {
-    Real(&'a [f64]),
-    Integer(&'a [i32]),
-    Boolean(&'a [i32]),
 }
 
 impl<M: Model> Instance<M> {
@@ -355,22 +349,22 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn check_type(&self, function: &str, vr: u32, want: Want) -> Result<usize, Status> {
+    /// The variable's [`Access`] when `vr` exists and has the type `want`; else the
+    /// logged refusal. One byte read on the hot path; the table's rows only for the message.
+    #[inline]
+    fn check_type(&self, function: &str, vr: u32, want: Want) -> Result<Access, Status> {
         let info = M::info();
-        let Some(var) = info.variables.get(vr as usize) else {
-            return Err(self.error(&format!(
+        match info.access(vr) {
+            Some(access) if want.accepts(access) => Ok(access),
+            Some(_) => Err(self.error(&format!(
+                "{function}: value reference {vr} ({}) is not a {} variable",
+                info.variables[vr as usize].name,
+                want.name()
+            ))),
+            None => Err(self.error(&format!(
                 "{function}: unknown value reference {vr} (the model has {} variables)",
                 info.variables.len()
-            )));
-        };
-        if want.accepts(&var.ty) {
-            Ok(vr as usize)
-        } else {
-            Err(self.error(&format!(
-                "{function}: value reference {vr} ({}) is not a {} variable",
-                var.name,
-                want.name()
-            )))
+            ))),
         }
     }
 
@@ -430,32 +424,31 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        self.set("fmi2SetReal", Want::Real, vrs, Written::Real(values))
+        self.set("fmi2SetReal", Want::Real, vrs, values, |x| x)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
-        self.set(
-            "fmi2SetInteger",
-            Want::Integer,
-            vrs,
-            Written::Integer(values),
-        )
+        self.set("fmi2SetInteger", Want::Integer, vrs, values, f64::from)
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Status {
-        self.set(
-            "fmi2SetBoolean",
-            Want::Boolean,
-            vrs,
-            Written::Boolean(values),
-        )
+        self.set("fmi2SetBoolean", Want::Boolean, vrs, values, |b| {
+            f64::from(u8::from(b != 0))
+        })
     }
 
     /// Set values: all or nothing. Before initialisation values are stored as
     /// given and checked at fmi2ExitInitializationMode; between steps an
     /// input must be finite and a tunable parameter must pass the model's
     /// checks, or nothing is changed.
-    fn set(&mut self, function: &str, want: Want, vrs: &[u32], written: Written) -> Status {
+    fn set<T: Copy>(
+        &mut self,
+        function: &str,
+        want: Want,
+        vrs: &[u32],
+        values: &[T],
+        to_f64: impl Fn(T) -> f64,
+    ) -> Status {
         if !self.allowed(function, mask::SET) {
             return Status::Error;
         }
@@ -465,27 +458,54 @@ impl<M: Model> Instance<M> {
             SetPhase::BeforeInit
         };
         let info = M::info();
-        let value_at = |k: usize| match &written {
-            Written::Real(v) => v[k],
-            Written::Integer(v) => v[k] as f64,
-            Written::Boolean(v) => (v[k] != 0) as i32 as f64,
-        };
+        let value_at = |k: usize| to_f64(values[k]);
+        // The hot path (inputs between steps, anything before initialisation): every
+        // reference exists, has the wanted type, may be set now, is no enumeration, and is
+        // finite when stepping. Then write and return; else check one by one below.
+        let fast = vrs.iter().zip(values).all(|(&vr, &x)| {
+            info.access(vr).is_some_and(|a| {
+                want.accepts(a)
+                    && a.kind() != Access::ENUMERATION
+                    && match phase {
+                        SetPhase::BeforeInit => a.settable(phase),
+                        SetPhase::Step => {
+                            a.is_input() && a.settable(phase) && to_f64(x).is_finite()
+                        }
+                    }
+            })
+        });
+        if fast {
+            for (&vr, &x) in vrs.iter().zip(values) {
+                self.values.set(vr as usize, to_f64(x));
+            }
+            self.dirty = true;
+            return Status::Ok;
+        }
         // First pass: check everything, change nothing (no allocation: this is the hot path).
         let mut only_inputs = true;
         for (k, &vr) in vrs.iter().enumerate() {
-            let i = match self.check_type(function, vr, want) {
-                Ok(i) => i,
+            let access = match self.check_type(function, vr, want) {
+                Ok(a) => a,
                 Err(s) => return s,
             };
-            let var = &info.variables[i];
-            if !var.settable(phase) {
+            let value = value_at(k);
+            let enumeration = access.kind() == Access::ENUMERATION;
+            if access.settable(phase)
+                && !enumeration
+                && (phase == SetPhase::BeforeInit || value.is_finite())
+            {
+                only_inputs &= access.is_input();
+                continue;
+            }
+            // The slow path: something to refuse, or an enumeration's range to check.
+            let var = &info.variables[vr as usize];
+            if !access.settable(phase) {
                 return self.error(&format!(
                     "{function}: {} (causality {:?}, variability {:?}) cannot be set in state {:?}",
                     var.name, var.causality, var.variability, self.state
                 ));
             }
-            only_inputs &= var.causality == crate::table::Causality::Input;
-            let value = value_at(k);
+            only_inputs &= access.is_input();
             if let VarType::Enumeration(type_name) = &var.ty {
                 let items = info.enumeration(type_name).map_or(0, |e| e.items.len());
                 if !(1..=items as i32).contains(&(value as i32)) {

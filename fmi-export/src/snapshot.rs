@@ -32,13 +32,9 @@ pub struct Snapshot<M: Model> {
 }
 
 /// A tag derived from the GUID (FNV-1a): cheap, stable and model-specific.
+#[inline]
 pub(crate) fn model_tag<M: Model>() -> u64 {
-    M::info()
-        .guid()
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-            (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-        })
+    M::info().tag()
 }
 
 impl<M: Model> Snapshot<M> {

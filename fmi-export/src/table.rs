@@ -299,6 +299,69 @@ pub struct ModelInfo {
     pub default_experiment: Option<(f64, f64, f64, f64)>,
     description_xml: md::ModelDescription,
     guid: String,
+    /// A hash of the GUID: the tag of this model's instance and FMU-state handles.
+    tag: u64,
+    /// Per value reference, what get/set need to know in one byte ([`Access`]), so the hot
+    /// path never walks the table's rows.
+    access: Vec<Access>,
+}
+
+/// What fmi2Get*/fmi2Set* check of one variable, packed: its base type and when it may be
+/// set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Access(u8);
+
+impl Access {
+    pub const REAL: u8 = 0;
+    pub const INTEGER: u8 = 1;
+    pub const BOOLEAN: u8 = 2;
+    pub const ENUMERATION: u8 = 3;
+    const KIND: u8 = 0b11;
+    const SET_BEFORE_INIT: u8 = 1 << 2;
+    const SET_IN_STEP: u8 = 1 << 3;
+    const INPUT: u8 = 1 << 4;
+
+    fn of(v: &VarDef) -> Access {
+        let kind = match v.ty {
+            VarType::Real => Self::REAL,
+            VarType::Integer => Self::INTEGER,
+            VarType::Boolean => Self::BOOLEAN,
+            VarType::Enumeration(_) => Self::ENUMERATION,
+        };
+        let mut bits = kind;
+        if v.settable(SetPhase::BeforeInit) {
+            bits |= Self::SET_BEFORE_INIT;
+        }
+        if v.settable(SetPhase::Step) {
+            bits |= Self::SET_IN_STEP;
+        }
+        if v.causality == Causality::Input {
+            bits |= Self::INPUT;
+        }
+        Access(bits)
+    }
+
+    /// The base type: [`Access::REAL`], `INTEGER`, `BOOLEAN` or `ENUMERATION`.
+    #[inline]
+    pub fn kind(self) -> u8 {
+        self.0 & Self::KIND
+    }
+
+    /// As [`VarDef::settable`].
+    #[inline]
+    pub fn settable(self, phase: SetPhase) -> bool {
+        let bit = match phase {
+            SetPhase::BeforeInit => Self::SET_BEFORE_INIT,
+            SetPhase::Step => Self::SET_IN_STEP,
+        };
+        self.0 & bit != 0
+    }
+
+    /// Causality input.
+    #[inline]
+    pub fn is_input(self) -> bool {
+        self.0 & Self::INPUT != 0
+    }
 }
 
 /// The log categories every FMU of this layer offers.
@@ -338,13 +401,30 @@ impl ModelInfo {
             default_experiment,
             description_xml: md::ModelDescription::default(),
             guid: String::new(),
+            tag: 0,
+            access: Vec::new(),
         };
         let mut xml = info.build_description();
         let guid = xml.content_guid();
         xml.guid = guid.clone();
         info.description_xml = xml;
+        info.tag = guid.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+        });
         info.guid = guid;
+        info.access = info.variables.iter().map(Access::of).collect();
         info
+    }
+
+    /// The tag of this model's handles (an FNV-1a hash of the GUID, computed once).
+    pub fn tag(&self) -> u64 {
+        self.tag
+    }
+
+    /// What get/set check of variable `vr`, if there is one.
+    #[inline]
+    pub(crate) fn access(&self, vr: u32) -> Option<Access> {
+        self.access.get(vr as usize).copied()
     }
 
     /// The GUID: a hash of the description's content, so the same source
