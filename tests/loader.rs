@@ -153,8 +153,13 @@ fn fake_fmu_runs_through_the_whole_api() {
 
 #[test]
 fn extraction_folder_lives_as_long_as_an_instance() {
+    // Without the extraction cache, the private temporary folder.
     let scratch = Scratch::new();
-    let fmu = Fmu::open(support::fake_fmu(scratch.path())).unwrap();
+    let fmu = Fmu::open_with(
+        support::fake_fmu(scratch.path()),
+        &scratch.options(1 << 30, 100),
+    )
+    .unwrap();
     let dir = fmu.unpacked_dir().to_path_buf();
     assert!(fmu.resource_uri().starts_with("file:///"));
     assert!(fmu.resource_uri().ends_with("/resources"));
@@ -269,8 +274,23 @@ fn several_instances_run_at_once_with_their_own_logs() {
 fn two_opens_of_one_archive_are_independent() {
     let scratch = Scratch::new();
     let path = support::fake_fmu(scratch.path());
-    let (first, second) = (Fmu::open(&path).unwrap(), Fmu::open(&path).unwrap());
-    assert_ne!(first.unpacked_dir(), second.unpacked_dir());
+    // Without the cache each open has its folder; with it they share one (extracted once),
+    // and their instances are independent either way.
+    let private = scratch.options(1 << 30, 100);
+    let (p1, p2) = (
+        Fmu::open_with(&path, &private).unwrap(),
+        Fmu::open_with(&path, &private).unwrap(),
+    );
+    assert_ne!(p1.unpacked_dir(), p2.unpacked_dir());
+    let cached = cosim::archive::ExtractOptions {
+        cache: Some(scratch.path().join("cache")),
+        ..private
+    };
+    let (first, second) = (
+        Fmu::open_with(&path, &cached).unwrap(),
+        Fmu::open_with(&path, &cached).unwrap(),
+    );
+    assert_eq!(first.unpacked_dir(), second.unpacked_dir());
     let log = LogCollector::new();
     let mut a = initialised(&first, "one", &log);
     let b = initialised(&second, "two", &log);

@@ -6,6 +6,21 @@
 //! special files, no duplicates), the number of entries and the total size are bounded,
 //! and sizes are counted while inflating because a zip bomb's header can claim anything.
 //! The folder is created with mode 0700 and removed when the [`ExtractedArchive`] drops.
+//!
+//! # The extraction cache
+//!
+//! With [`ExtractOptions::cache`] (the default when a per-user cache folder can be found:
+//! `$COSIM_CACHE_DIR`, else `$XDG_CACHE_HOME/cosim`, else `~/.cache/cosim`), an archive is
+//! extracted once per content and reused by every later open, in this process and in
+//! others: inflating a 760 kB FMU binary costs more than a thousand communication steps of
+//! the paper's closed loop. The key is a SHA-256 of the archive's validated listing (each
+//! entry's name, size and CRC-32, as the central directory declares them), so the same
+//! content under another file name hits and any change misses. A cached folder is filled in
+//! a private temporary folder beside it and published by one `rename`, so a reader never
+//! sees half of one; and it is verified on every reuse (every planned file present, with the
+//! declared size and CRC-32), else extracted again. The cache folder is mode 0700 and must
+//! belong to the user; otherwise the archive goes to a temporary folder as without a cache.
+//! Cached folders are never removed behind the user's back: [`clear_cache`] does that.
 
 use std::collections::HashSet;
 use std::fs::{self, File, OpenOptions};
@@ -40,6 +55,9 @@ pub struct ExtractOptions {
     pub max_entries: usize,
     /// Where the private temporary folder is created; the system temp dir when `None`.
     pub temp_parent: Option<PathBuf>,
+    /// The content-addressed cache folder to extract into and reuse (see the module
+    /// documentation); `None`: a private temporary folder, removed on drop.
+    pub cache: Option<PathBuf>,
 }
 
 impl Default for ExtractOptions {
@@ -48,21 +66,106 @@ impl Default for ExtractOptions {
             max_total_size: DEFAULT_MAX_TOTAL_SIZE,
             max_entries: DEFAULT_MAX_ENTRIES,
             temp_parent: None,
+            cache: default_cache_dir(),
         }
     }
 }
 
-/// An archive extracted into a private temporary folder, removed when this value drops.
+/// The per-user cache folder: `$COSIM_CACHE_DIR`, else `$XDG_CACHE_HOME/cosim`, else
+/// `$HOME/.cache/cosim`; `None` when none of them is set (or `COSIM_CACHE_DIR` is empty,
+/// which turns the cache off).
+pub fn default_cache_dir() -> Option<PathBuf> {
+    let set = |name: &str| std::env::var_os(name).filter(|v| !v.is_empty());
+    if let Some(dir) = std::env::var_os("COSIM_CACHE_DIR") {
+        return (!dir.is_empty()).then(|| PathBuf::from(dir));
+    }
+    set("XDG_CACHE_HOME")
+        .map(|d| PathBuf::from(d).join("cosim"))
+        .or_else(|| set("HOME").map(|h| PathBuf::from(h).join(".cache").join("cosim")))
+}
+
+/// The cached folders in `cache` (one per archive content), with their sizes in bytes.
+pub fn cache_entries(cache: &Path) -> io::Result<Vec<(PathBuf, u64)>> {
+    let mut out = Vec::new();
+    let entries = match fs::read_dir(cache) {
+        Ok(e) => e,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(out),
+        Err(e) => return Err(e),
+    };
+    for e in entries {
+        let e = e?;
+        let name = e.file_name();
+        if e.file_type()?.is_dir() && name.to_string_lossy().len() == 64 {
+            out.push((e.path(), folder_size(&e.path())));
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+fn folder_size(dir: &Path) -> u64 {
+    let mut total = 0;
+    if let Ok(entries) = fs::read_dir(dir) {
+        for e in entries.flatten() {
+            match e.file_type() {
+                Ok(t) if t.is_dir() => total += folder_size(&e.path()),
+                Ok(_) => total += e.metadata().map_or(0, |m| m.len()),
+                Err(_) => {}
+            }
+        }
+    }
+    total
+}
+
+/// Removes every cached folder (and leftover temporary folders) from `cache`; returns how
+/// many folders were removed. A folder in use by a running process stays valid for it
+/// (its open files and mapped libraries live on).
+pub fn clear_cache(cache: &Path) -> io::Result<usize> {
+    let mut removed = 0;
+    let entries = match fs::read_dir(cache) {
+        Ok(e) => e,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(e),
+    };
+    for e in entries {
+        let e = e?;
+        if e.file_type()?.is_dir() {
+            fs::remove_dir_all(e.path())?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
+/// Where an archive's entries are.
+#[derive(Debug)]
+enum Folder {
+    /// A private temporary folder, removed on drop.
+    Temporary(tempfile::TempDir),
+    /// A folder of the cache, shared by every open of the same content; never removed here.
+    Cached(PathBuf),
+}
+
+/// An archive extracted into a private temporary folder (removed when this value drops) or
+/// into the extraction cache.
 #[derive(Debug)]
 pub struct ExtractedArchive {
-    dir: tempfile::TempDir,
+    dir: Folder,
     archive: PathBuf,
 }
 
 impl ExtractedArchive {
     /// The folder holding the extracted entries.
     pub fn path(&self) -> &Path {
-        self.dir.path()
+        match &self.dir {
+            Folder::Temporary(t) => t.path(),
+            Folder::Cached(p) => p,
+        }
+    }
+
+    /// Whether the entries are in the cache (shared; reused across runs).
+    pub fn is_cached(&self) -> bool {
+        matches!(self.dir, Folder::Cached(_))
     }
 
     /// The archive this was extracted from.
@@ -79,6 +182,7 @@ struct Planned {
     is_dir: bool,
     executable: bool,
     declared_size: u64,
+    crc32: u32,
 }
 
 /// Extracts `archive` with the default limits into a new private temporary folder.
@@ -140,6 +244,52 @@ pub fn extract_with(archive: &Path, options: &ExtractOptions) -> Result<Extracte
 
     let plan = plan_entries(&mut zip, archive, options)?;
 
+    if let Some(cache) = options.cache.as_deref().filter(|c| usable_cache(c)) {
+        let key = content_key(&plan);
+        let folder = cache.join(&key);
+        if verified(&folder, &plan) {
+            return Ok(ExtractedArchive {
+                dir: Folder::Cached(folder),
+                archive: archive.to_path_buf(),
+            });
+        }
+        if folder.exists() {
+            // A damaged or foreign folder under our key: move it aside, then rebuild.
+            let aside = cache.join(format!(".stale-{key}-{}", std::process::id()));
+            if fs::rename(&folder, &aside).is_ok() {
+                let _ = fs::remove_dir_all(&aside);
+            }
+        }
+        let staging = private_folder(cache)?;
+        write_entries(
+            &mut zip,
+            archive,
+            staging.path(),
+            &plan,
+            options.max_total_size,
+        )?;
+        let staged = staging.keep();
+        match fs::rename(&staged, &folder) {
+            Ok(()) => {}
+            // Another process published the same content first: use theirs.
+            Err(_) if verified(&folder, &plan) => {
+                let _ = fs::remove_dir_all(&staged);
+            }
+            Err(source) => {
+                let _ = fs::remove_dir_all(&staged);
+                return Err(Error::Io {
+                    action: "move the extracted archive into the cache folder",
+                    path: folder,
+                    source,
+                });
+            }
+        }
+        return Ok(ExtractedArchive {
+            dir: Folder::Cached(folder),
+            archive: archive.to_path_buf(),
+        });
+    }
+
     let parent = match &options.temp_parent {
         Some(p) => p.clone(),
         None => std::env::temp_dir(),
@@ -164,8 +314,88 @@ pub fn extract_with(archive: &Path, options: &ExtractOptions) -> Result<Extracte
     write_entries(&mut zip, archive, dir.path(), &plan, options.max_total_size)?;
 
     Ok(ExtractedArchive {
-        dir,
+        dir: Folder::Temporary(dir),
         archive: archive.to_path_buf(),
+    })
+}
+
+/// A cache folder we may use: it exists or can be made, is a real folder (no link), mode
+/// 0700, and belongs to whoever runs this (checked against a folder we create in it).
+fn usable_cache(cache: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    if fs::create_dir_all(cache).is_err() {
+        return false;
+    }
+    let Ok(meta) = fs::symlink_metadata(cache) else {
+        return false;
+    };
+    if !meta.is_dir() {
+        return false;
+    }
+    if meta.mode() & 0o077 != 0
+        && fs::set_permissions(cache, fs::Permissions::from_mode(0o700)).is_err()
+    {
+        return false;
+    }
+    match tempfile::Builder::new().prefix(".probe-").tempdir_in(cache) {
+        Ok(probe) => fs::metadata(probe.path()).is_ok_and(|m| m.uid() == meta.uid()),
+        Err(_) => false,
+    }
+}
+
+/// A new private (0700) temporary folder in `parent`.
+fn private_folder(parent: &Path) -> Result<tempfile::TempDir, Error> {
+    let dir = tempfile::Builder::new()
+        .prefix(".cosim-")
+        .tempdir_in(parent)
+        .map_err(|source| Error::Io {
+            action: "create a temporary folder in",
+            path: parent.to_path_buf(),
+            source,
+        })?;
+    fs::set_permissions(dir.path(), fs::Permissions::from_mode(0o700)).map_err(|source| {
+        Error::Io {
+            action: "set permissions of",
+            path: dir.path().to_path_buf(),
+            source,
+        }
+    })?;
+    Ok(dir)
+}
+
+/// The cache key of an archive's content: SHA-256 over each planned entry's name, kind,
+/// executable bit, size and CRC-32.
+fn content_key(plan: &[Planned]) -> String {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    h.update(b"cosim extraction cache 1\0");
+    for p in plan {
+        h.update(p.name.as_bytes());
+        h.update([0, u8::from(p.is_dir), u8::from(p.executable)]);
+        h.update(p.declared_size.to_le_bytes());
+        h.update(p.crc32.to_le_bytes());
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Whether `folder` holds exactly what `plan` says: every directory, and every file with its
+/// declared size and CRC-32.
+fn verified(folder: &Path, plan: &[Planned]) -> bool {
+    if !fs::symlink_metadata(folder).is_ok_and(|m| m.is_dir()) {
+        return false;
+    }
+    plan.iter().all(|p| {
+        let path = folder.join(&p.relative);
+        let Ok(meta) = fs::symlink_metadata(&path) else {
+            return false;
+        };
+        if p.is_dir {
+            return meta.is_dir();
+        }
+        if !meta.is_file() || meta.len() != p.declared_size {
+            return false;
+        }
+        fs::read(&path).is_ok_and(|bytes| crc32fast::hash(&bytes) == p.crc32)
     })
 }
 
@@ -256,6 +486,7 @@ fn plan_entries<R: Read + io::Seek>(
             relative,
             is_dir,
             declared_size,
+            crc32: entry.crc32(),
         });
     }
     Ok(plan)

@@ -159,6 +159,7 @@ impl Scratch {
             max_total_size,
             max_entries,
             temp_parent: Some(self.extract_dir()),
+            cache: None,
         }
     }
 

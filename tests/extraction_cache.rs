@@ -1,0 +1,186 @@
+//! The content-addressed extraction cache (`cosim::archive`, `ExtractOptions::cache`): an
+//! archive is extracted once per content and reused, by another open in this process and by
+//! other processes; a damaged cached folder is found out and rebuilt; the cache folder is
+//! private (0700); a cache folder that is not ours is not used.
+
+mod support;
+
+use std::fs;
+use std::os::unix::fs::PermissionsExt;
+use std::path::Path;
+
+use cosim::Fmu;
+use cosim::archive::{self, ExtractOptions};
+use support::Scratch;
+
+fn options(scratch: &Scratch) -> ExtractOptions {
+    ExtractOptions {
+        cache: Some(scratch.path().join("cache")),
+        ..scratch.options(1 << 30, 100)
+    }
+}
+
+fn cached_folders(cache: &Path) -> Vec<String> {
+    archive::cache_entries(cache)
+        .expect("list the cache")
+        .into_iter()
+        .map(|(p, _)| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect()
+}
+
+#[test]
+fn an_archive_is_extracted_once_and_reused() {
+    let scratch = Scratch::new();
+    let fmu = support::fake_fmu(scratch.path());
+    let options = options(&scratch);
+    let cache = options.cache.clone().unwrap();
+    let first = archive::extract_with(&fmu, &options).expect("first");
+    assert!(first.is_cached());
+    let folder = first.path().to_path_buf();
+    assert_eq!(cached_folders(&cache).len(), 1);
+    assert_eq!(
+        fs::metadata(&cache).unwrap().permissions().mode() & 0o777,
+        0o700
+    );
+    let marker = fs::metadata(folder.join("binaries/linux64/Fake.so"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    // The same content under another name: the same folder, nothing written again.
+    let copy = scratch.path().join("Copy.fmu");
+    fs::copy(&fmu, &copy).unwrap();
+    let second = archive::extract_with(&copy, &options).expect("second");
+    assert_eq!(second.path(), folder);
+    assert_eq!(
+        fs::metadata(folder.join("binaries/linux64/Fake.so"))
+            .unwrap()
+            .modified()
+            .unwrap(),
+        marker
+    );
+    // Dropping either leaves the cache as it is; nothing went to the temporary folder.
+    drop(first);
+    drop(second);
+    assert!(folder.join("modelDescription.xml").is_file());
+    assert!(
+        fs::read_dir(scratch.extract_dir())
+            .unwrap()
+            .next()
+            .is_none(),
+        "a cached extraction wrote into the temporary folder"
+    );
+    // Two FMUs opened from the one cached folder run side by side.
+    let a = Fmu::open_with(&fmu, &options).expect("open a");
+    let b = Fmu::open_with(&copy, &options).expect("open b");
+    let log = cosim::LogCollector::new();
+    let _ia = a
+        .instantiate("a", false, log.sink())
+        .expect("instantiate a");
+    let _ib = b
+        .instantiate("b", false, log.sink())
+        .expect("instantiate b");
+}
+
+#[test]
+fn other_content_gets_its_own_folder() {
+    let scratch = Scratch::new();
+    let options = options(&scratch);
+    let fmu = support::fake_fmu(scratch.path());
+    let other = scratch.path().join("Other.fmu");
+    let md = support::fake_model_description("2.0", "Fake", support::FAKE_GUID)
+        .replace("modelName=\"Fake\"", "modelName=\"Other\"");
+    support::write_files_zip(
+        &other,
+        &support::fake_fmu_files(&md, Some(&support::fake_library(&[]))),
+    );
+    let a = archive::extract_with(&fmu, &options).unwrap();
+    let b = archive::extract_with(&other, &options).unwrap();
+    assert_ne!(a.path(), b.path());
+    assert_eq!(cached_folders(options.cache.as_deref().unwrap()).len(), 2);
+}
+
+#[test]
+fn a_damaged_cached_folder_is_rebuilt() {
+    let scratch = Scratch::new();
+    let options = options(&scratch);
+    let fmu = support::fake_fmu(scratch.path());
+    let folder = archive::extract_with(&fmu, &options)
+        .unwrap()
+        .path()
+        .to_path_buf();
+    let md = folder.join("modelDescription.xml");
+    let good = fs::read(&md).unwrap();
+    // Same size, other bytes: only the CRC-32 tells.
+    let mut bad = good.clone();
+    bad[10] ^= 0x20;
+    fs::write(&md, &bad).unwrap();
+    let again = archive::extract_with(&fmu, &options).unwrap();
+    assert_eq!(again.path(), folder);
+    assert_eq!(
+        fs::read(&md).unwrap(),
+        good,
+        "the damaged file was not rebuilt"
+    );
+    // A missing file too.
+    fs::remove_file(folder.join("resources/data.txt")).unwrap();
+    let again = archive::extract_with(&fmu, &options).unwrap();
+    assert!(again.path().join("resources/data.txt").is_file());
+}
+
+#[test]
+fn a_cache_folder_others_may_write_is_made_private_or_not_used() {
+    let scratch = Scratch::new();
+    let options = options(&scratch);
+    let cache = options.cache.clone().unwrap();
+    fs::create_dir_all(&cache).unwrap();
+    fs::set_permissions(&cache, fs::Permissions::from_mode(0o777)).unwrap();
+    let fmu = support::fake_fmu(scratch.path());
+    let extracted = archive::extract_with(&fmu, &options).unwrap();
+    // We own it, so it is made private first and then used.
+    assert!(extracted.is_cached());
+    assert_eq!(
+        fs::metadata(&cache).unwrap().permissions().mode() & 0o777,
+        0o700
+    );
+    // A file where the folder should be: no cache, a temporary folder instead.
+    let not_a_dir = scratch.path().join("file-cache");
+    fs::write(&not_a_dir, b"x").unwrap();
+    let options = ExtractOptions {
+        cache: Some(not_a_dir),
+        ..options
+    };
+    let extracted = archive::extract_with(&fmu, &options).unwrap();
+    assert!(!extracted.is_cached());
+    assert!(extracted.path().starts_with(scratch.extract_dir()));
+}
+
+#[test]
+fn clearing_the_cache_removes_every_folder() {
+    let scratch = Scratch::new();
+    let options = options(&scratch);
+    let cache = options.cache.clone().unwrap();
+    let fmu = support::fake_fmu(scratch.path());
+    drop(archive::extract_with(&fmu, &options).unwrap());
+    assert_eq!(cached_folders(&cache).len(), 1);
+    assert!(archive::cache_entries(&cache).unwrap()[0].1 > 0);
+    assert!(archive::clear_cache(&cache).unwrap() >= 1);
+    assert!(cached_folders(&cache).is_empty());
+}
+
+#[test]
+fn concurrent_opens_of_the_same_content_agree() {
+    let scratch = Scratch::new();
+    let options = options(&scratch);
+    let fmu = support::fake_fmu(scratch.path());
+    let paths: Vec<_> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..4)
+            .map(|_| s.spawn(|| archive::extract_with(&fmu, &options).unwrap()))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap().path().to_path_buf())
+            .collect()
+    });
+    assert!(paths.windows(2).all(|w| w[0] == w[1]), "{paths:?}");
+    assert_eq!(cached_folders(options.cache.as_deref().unwrap()).len(), 1);
+}
