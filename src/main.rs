@@ -151,6 +151,14 @@ enum Command {
     },
     /// List the paper's scenarios and their settings.
     Scenarios,
+    /// Show the extraction cache (each archive is extracted once per content into it and
+    /// reused by later runs): its folder, entries and size. Set COSIM_CACHE_DIR to move it,
+    /// or to the empty string to extract into temporary folders instead.
+    Cache {
+        /// Remove every cached extraction.
+        #[arg(long)]
+        clear: bool,
+    },
     /// The stability certificate of the paper's Proposition 1 for the plant, gains,
     /// reference and disturbance (defaults: the FMUs' defaults): k_g1, k_g2 over a box,
     /// the bounds (48)-(49) beside the true maxima, every condition with its margin, the
@@ -320,6 +328,7 @@ fn main() -> ExitCode {
             quiet,
         }),
         Command::Info { file } => info(&file).map_err(Failure::from),
+        Command::Cache { clear } => cache(clear),
         Command::Scenarios => {
             print_scenarios();
             Ok(())
@@ -737,6 +746,33 @@ fn info(file: &Path) -> Result<(), Error> {
         outln!();
         outln!("Component `{}`:", c.name);
         out!("{}", describe_fmu(c.model(), &c.source, "  "));
+    }
+    Ok(())
+}
+
+fn cache(clear: bool) -> Result<(), Failure> {
+    let Some(dir) = cosim::archive::default_cache_dir() else {
+        outln!(
+            "no extraction cache: COSIM_CACHE_DIR is empty, or neither XDG_CACHE_HOME nor HOME is set"
+        );
+        return Ok(());
+    };
+    let io = |e: std::io::Error| Failure::new(Exit::Load, format!("{}: {e}", dir.display()));
+    if clear {
+        let n = cosim::archive::clear_cache(&dir).map_err(io)?;
+        outln!("removed {n} folders from {}", dir.display());
+        return Ok(());
+    }
+    let entries = cosim::archive::cache_entries(&dir).map_err(io)?;
+    let total: u64 = entries.iter().map(|(_, n)| n).sum();
+    outln!(
+        "{}: {} extracted archives, {:.1} MB",
+        dir.display(),
+        entries.len(),
+        total as f64 / 1e6
+    );
+    for (path, size) in &entries {
+        outln!("  {}  {:.1} MB", path.display(), *size as f64 / 1e6);
     }
     Ok(())
 }

@@ -184,3 +184,51 @@ fn concurrent_opens_of_the_same_content_agree() {
     assert!(paths.windows(2).all(|w| w[0] == w[1]), "{paths:?}");
     assert_eq!(cached_folders(options.cache.as_deref().unwrap()).len(), 1);
 }
+
+#[test]
+fn rise_cosim_cache_shows_and_clears_the_cache() {
+    let scratch = Scratch::new();
+    let fmu = support::fake_fmu(scratch.path());
+    let cache = scratch.path().join("cli-cache");
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_rise-cosim"))
+            .args(args)
+            .env("COSIM_CACHE_DIR", &cache)
+            .current_dir(scratch.path())
+            .output()
+            .expect("run rise-cosim")
+    };
+    let out = scratch.path().join("o.csv");
+    let sim = [
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--stop-time",
+        "1",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    assert!(run(&sim).status.success());
+    assert!(run(&sim).status.success());
+    assert_eq!(
+        cached_folders(&cache).len(),
+        1,
+        "extracted once for two runs"
+    );
+    let shown = String::from_utf8_lossy(&run(&["cache"]).stdout).into_owned();
+    assert!(
+        shown.contains("1 extracted archives") && shown.contains(&cached_folders(&cache)[0]),
+        "{shown}"
+    );
+    let cleared = run(&["cache", "--clear"]);
+    assert!(cleared.status.success());
+    assert!(cached_folders(&cache).is_empty());
+    // COSIM_CACHE_DIR="" turns the cache off.
+    let off = std::process::Command::new(env!("CARGO_BIN_EXE_rise-cosim"))
+        .args(sim)
+        .env("COSIM_CACHE_DIR", "")
+        .current_dir(scratch.path())
+        .output()
+        .unwrap();
+    assert!(off.status.success());
+    assert!(cached_folders(&cache).is_empty());
+}
