@@ -62,6 +62,34 @@ if [[ "${BENCH_CALLGRIND:-1}" != 0 ]] && command -v valgrind >/dev/null 2>&1; th
     done
 fi
 
+: >"$work/startup.txt"
+if [[ "${BENCH_CALLGRIND:-1}" != 0 ]] && command -v valgrind >/dev/null 2>&1; then
+    step "start-up: one rise-cosim process against a bare C loop (callgrind)"
+    mkdir -p "$work/bare/p" "$work/bare/c"
+    unzip -q target/fmu/PendulumPlant.fmu -d "$work/bare/p"
+    unzip -q target/fmu/RiseController.fmu -d "$work/bare/c"
+    cc -O2 -o "$work/bare/bare_loop" benches/bare_loop.c -ldl
+    ir_run() { valgrind --tool=callgrind --callgrind-out-file="$work/cg.startup" "$@" 2>&1 \
+        | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'; }
+    bare="$(ir_run "$work/bare/bare_loop" "$work/bare/p" "$work/bare/c" 20000)"
+    sim=(target/release/rise-cosim simulate target/fmu/ClosedLoop.ssp --scenario fig4-tracking
+         --columns 'plant.q[1],plant.q[2],plant.q[3]' -q --no-fmu-warnings)
+    export COSIM_CACHE_DIR="$work/cache"
+    cold="$(ir_run "${sim[@]}" -o "$work/cold.csv")"
+    warm="$(ir_run "${sim[@]}" -o "$work/warm.csv")"
+    unset COSIM_CACHE_DIR
+    # The bare loop prints q(20); it must be the CSV's last row (the same run).
+    want="$("$work/bare/bare_loop" "$work/bare/p" "$work/bare/c" 20000 | sed 's/.*= //')"
+    got="$(tail -n 1 "$work/warm.csv" | cut -d, -f2- | tr ',' ' ')"
+    check="$(python3 -c "import sys; a=[float(x) for x in sys.argv[1].split()]; b=[float(x) for x in sys.argv[2].split()]; print('same q(20)' if a==b else 'q(20) DIFFERS: %s vs %s' % (a, b))" "$want" "$got")"
+    {
+        echo "bare C loop of FMI calls, 20 000 steps: $bare Ir"
+        echo "rise-cosim simulate, extraction cache warm: $warm Ir ($(python3 -c "print(f'{$warm/$bare:.2f}')")× the bare loop)"
+        echo "rise-cosim simulate, extraction cache cold: $cold Ir ($(python3 -c "print(f'{$cold/$bare:.2f}')")× the bare loop)"
+        echo "check: $check"
+    } | tee "$work/startup.txt" >&2
+fi
+
 # ----- the table -----------------------------------------------------------------------------
 ir_of() { awk -v k="$1" '$1 == k { print $2 }' "$work/ir.txt"; }
 echo
@@ -89,6 +117,11 @@ for pair in "master floor" "master+record floor+record"; do
     fi
 done
 grep -h '^final plant q' "$work/rust.txt" || true
+if [[ -s "$work/startup.txt" ]]; then
+    echo
+    echo "start-up (callgrind, whole processes, fig4-tracking 20 s):"
+    cat "$work/startup.txt"
+fi
 if [[ -s "${work}/plant.txt" ]]; then
     echo
     echo "plant_step (cargo bench -p fmu-plant --bench plant_step), 1 ms step:"
