@@ -29,8 +29,14 @@ fn allowed(call: Call, state: State) -> bool {
         return false;
     }
     match call {
-        SetDebugLogging | Reset | GetFmuState | SetFmuState | FreeFmuState
-        | SerializedFmuStateSize | SerializeFmuState | DeSerializeFmuState => true,
+        SetDebugLogging
+        | Reset
+        | GetFmuState
+        | SetFmuState
+        | FreeFmuState
+        | SerializedFmuStateSize
+        | SerializeFmuState
+        | DeSerializeFmuState => true,
         SetupExperiment | EnterInitializationMode => state == S::Instantiated,
         ExitInitializationMode => state == S::InitializationMode,
         // Also StepFailed, which is unreachable here.
@@ -151,7 +157,9 @@ fn check(call: Call, state: State, expect: &Expect) -> Result<(), String> {
                 if now == Some(next.code()) {
                     Ok(())
                 } else {
-                    Err(format!("left the instance in state code {now:?}, not {next:?}"))
+                    Err(format!(
+                        "left the instance in state code {now:?}, not {next:?}"
+                    ))
                 }
             })
             .and_then(|()| answered(call, &args, before.as_ref())),
@@ -184,11 +192,7 @@ fn unchanged(
 }
 
 /// What the allowed calls that answer with a value wrote.
-fn answered(
-    call: Call,
-    args: &Args,
-    before: Option<&support::Fingerprint>,
-) -> Result<(), String> {
+fn answered(call: Call, args: &Args, before: Option<&support::Fingerprint>) -> Result<(), String> {
     let ok = match call {
         Call::GetReal => Some(args.real.to_bits()) == before.and_then(|b| b.outputs),
         Call::GetRealStatus => args.real == args.time,
@@ -280,9 +284,15 @@ fn scripted_run(fmu: &Fmu, probe: bool) -> Vec<u64> {
     let mut probed = vec![probe(State::Instantiated)];
     support::ok("setup", fmu.setup_experiment());
     let mut args = Args::for_instance(fmu);
-    support::ok("enter", invoke(fmu.c, Call::EnterInitializationMode, &mut args));
+    support::ok(
+        "enter",
+        invoke(fmu.c, Call::EnterInitializationMode, &mut args),
+    );
     probed.push(probe(State::InitializationMode));
-    support::ok("exit", invoke(fmu.c, Call::ExitInitializationMode, &mut args));
+    support::ok(
+        "exit",
+        invoke(fmu.c, Call::ExitInitializationMode, &mut args),
+    );
     args.free(fmu);
     let mut record = Vec::new();
     for k in 0..200 {
@@ -310,7 +320,10 @@ fn scripted_run(fmu: &Fmu, probe: bool) -> Vec<u64> {
 fn a_run_probed_with_every_forbidden_call_equals_a_clean_run_also_after_reset() {
     let clean = scripted_run(&Fmu::new(), false);
     let fmu = Fmu::new();
-    assert!(scripted_run(&fmu, true) == clean, "refused calls changed the run");
+    assert!(
+        scripted_run(&fmu, true) == clean,
+        "refused calls changed the run"
+    );
     let mut args = Args::for_instance(&fmu);
     support::ok("reset", invoke(fmu.c, Call::Reset, &mut args));
     args.free(&fmu);

@@ -461,7 +461,10 @@ impl Fmu {
         // SAFETY: a live component, one of its states, a writable size and a buffer of
         // that size.
         unsafe {
-            ok("size", c::fmi2SerializedFMUstateSize(self.c, state, &mut size));
+            ok(
+                "size",
+                c::fmi2SerializedFMUstateSize(self.c, state, &mut size),
+            );
             let mut bytes = vec![0u8; size];
             ok(
                 "serialize",
@@ -589,115 +592,59 @@ pub fn status_is(got: Fmi2Status, want: Fmi2Status) -> Result<(), String> {
 
 // ----- every component-taking function, with valid arguments ---------------------------------
 
-/// Every function of the FMI 2.0 Co-Simulation API that takes a component (all 34 but
-/// fmi2GetTypesPlatform, fmi2GetVersion, fmi2Instantiate and fmi2FreeInstance).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Call {
-    SetDebugLogging,
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    Terminate,
-    Reset,
-    GetReal,
-    GetInteger,
-    GetBoolean,
-    GetString,
-    SetReal,
-    SetInteger,
-    SetBoolean,
-    SetString,
-    GetFmuState,
-    SetFmuState,
-    FreeFmuState,
-    SerializedFmuStateSize,
-    SerializeFmuState,
-    DeSerializeFmuState,
-    GetDirectionalDerivative,
-    SetRealInputDerivatives,
-    GetRealOutputDerivatives,
-    DoStep,
-    CancelStep,
-    GetStatus,
-    GetRealStatus,
-    GetIntegerStatus,
-    GetBooleanStatus,
-    GetStringStatus,
+macro_rules! calls {
+    ($($call:ident = $name:literal,)*) => {
+        /// Every function of the FMI 2.0 Co-Simulation API that takes a component (all 34
+        /// but fmi2GetTypesPlatform, fmi2GetVersion, fmi2Instantiate and fmi2FreeInstance).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Call {
+            $($call,)*
+        }
+
+        pub const CALLS: [Call; 30] = [$(Call::$call,)*];
+
+        impl Call {
+            /// The C name.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Call::$call => $name,)*
+                }
+            }
+        }
+    };
 }
 
-pub const CALLS: [Call; 30] = {
-    use Call::*;
-    [
-        SetDebugLogging,
-        SetupExperiment,
-        EnterInitializationMode,
-        ExitInitializationMode,
-        Terminate,
-        Reset,
-        GetReal,
-        GetInteger,
-        GetBoolean,
-        GetString,
-        SetReal,
-        SetInteger,
-        SetBoolean,
-        SetString,
-        GetFmuState,
-        SetFmuState,
-        FreeFmuState,
-        SerializedFmuStateSize,
-        SerializeFmuState,
-        DeSerializeFmuState,
-        GetDirectionalDerivative,
-        SetRealInputDerivatives,
-        GetRealOutputDerivatives,
-        DoStep,
-        CancelStep,
-        GetStatus,
-        GetRealStatus,
-        GetIntegerStatus,
-        GetBooleanStatus,
-        GetStringStatus,
-    ]
-};
-
-impl Call {
-    /// The C name.
-    pub fn name(self) -> &'static str {
-        use Call::*;
-        match self {
-            SetDebugLogging => "fmi2SetDebugLogging",
-            SetupExperiment => "fmi2SetupExperiment",
-            EnterInitializationMode => "fmi2EnterInitializationMode",
-            ExitInitializationMode => "fmi2ExitInitializationMode",
-            Terminate => "fmi2Terminate",
-            Reset => "fmi2Reset",
-            GetReal => "fmi2GetReal",
-            GetInteger => "fmi2GetInteger",
-            GetBoolean => "fmi2GetBoolean",
-            GetString => "fmi2GetString",
-            SetReal => "fmi2SetReal",
-            SetInteger => "fmi2SetInteger",
-            SetBoolean => "fmi2SetBoolean",
-            SetString => "fmi2SetString",
-            GetFmuState => "fmi2GetFMUstate",
-            SetFmuState => "fmi2SetFMUstate",
-            FreeFmuState => "fmi2FreeFMUstate",
-            SerializedFmuStateSize => "fmi2SerializedFMUstateSize",
-            SerializeFmuState => "fmi2SerializeFMUstate",
-            DeSerializeFmuState => "fmi2DeSerializeFMUstate",
-            GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
-            SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
-            GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
-            DoStep => "fmi2DoStep",
-            CancelStep => "fmi2CancelStep",
-            GetStatus => "fmi2GetStatus",
-            GetRealStatus => "fmi2GetRealStatus",
-            GetIntegerStatus => "fmi2GetIntegerStatus",
-            GetBooleanStatus => "fmi2GetBooleanStatus",
-            GetStringStatus => "fmi2GetStringStatus",
-        }
-    }
+calls! {
+    SetDebugLogging = "fmi2SetDebugLogging",
+    SetupExperiment = "fmi2SetupExperiment",
+    EnterInitializationMode = "fmi2EnterInitializationMode",
+    ExitInitializationMode = "fmi2ExitInitializationMode",
+    Terminate = "fmi2Terminate",
+    Reset = "fmi2Reset",
+    GetReal = "fmi2GetReal",
+    GetInteger = "fmi2GetInteger",
+    GetBoolean = "fmi2GetBoolean",
+    GetString = "fmi2GetString",
+    SetReal = "fmi2SetReal",
+    SetInteger = "fmi2SetInteger",
+    SetBoolean = "fmi2SetBoolean",
+    SetString = "fmi2SetString",
+    GetFmuState = "fmi2GetFMUstate",
+    SetFmuState = "fmi2SetFMUstate",
+    FreeFmuState = "fmi2FreeFMUstate",
+    SerializedFmuStateSize = "fmi2SerializedFMUstateSize",
+    SerializeFmuState = "fmi2SerializeFMUstate",
+    DeSerializeFmuState = "fmi2DeSerializeFMUstate",
+    GetDirectionalDerivative = "fmi2GetDirectionalDerivative",
+    SetRealInputDerivatives = "fmi2SetRealInputDerivatives",
+    GetRealOutputDerivatives = "fmi2GetRealOutputDerivatives",
+    DoStep = "fmi2DoStep",
+    CancelStep = "fmi2CancelStep",
+    GetStatus = "fmi2GetStatus",
+    GetRealStatus = "fmi2GetRealStatus",
+    GetIntegerStatus = "fmi2GetIntegerStatus",
+    GetBooleanStatus = "fmi2GetBooleanStatus",
+    GetStringStatus = "fmi2GetStringStatus",
 }
 
 /// Valid arguments for [`invoke`]: an FMU state of the instance and its serialised form
@@ -783,7 +730,10 @@ pub fn invoke(c: Fmi2Component, call: Call, args: &mut Args) -> Fmi2Status {
             FreeFmuState => {
                 let status = c::fmi2FreeFMUstate(c, &mut args.state);
                 if status == FMI2_OK {
-                    assert!(args.state.is_null(), "fmi2FreeFMUstate sets *FMUstate = NULL");
+                    assert!(
+                        args.state.is_null(),
+                        "fmi2FreeFMUstate sets *FMUstate = NULL"
+                    );
                 }
                 status
             }
@@ -793,7 +743,10 @@ pub fn invoke(c: Fmi2Component, call: Call, args: &mut Args) -> Fmi2Status {
                 let status =
                     c::fmi2SerializeFMUstate(c, args.state, buffer.as_mut_ptr(), buffer.len());
                 if status == FMI2_OK {
-                    assert_eq!(buffer.iter().map(|&b| b as u8).collect::<Vec<_>>(), args.bytes);
+                    assert_eq!(
+                        buffer.iter().map(|&b| b as u8).collect::<Vec<_>>(),
+                        args.bytes
+                    );
                 }
                 status
             }
@@ -815,13 +768,9 @@ pub fn invoke(c: Fmi2Component, call: Call, args: &mut Args) -> Fmi2Status {
             SetRealInputDerivatives => {
                 c::fmi2SetRealInputDerivatives(c, u.as_ptr(), 1, order.as_ptr(), [0.0].as_ptr())
             }
-            GetRealOutputDerivatives => c::fmi2GetRealOutputDerivatives(
-                c,
-                y.as_ptr(),
-                1,
-                order.as_ptr(),
-                &mut args.real,
-            ),
+            GetRealOutputDerivatives => {
+                c::fmi2GetRealOutputDerivatives(c, y.as_ptr(), 1, order.as_ptr(), &mut args.real)
+            }
             DoStep => c::fmi2DoStep(c, args.time, H, FMI2_TRUE),
             CancelStep => c::fmi2CancelStep(c),
             // fmi2DoStepStatus
