@@ -1028,6 +1028,7 @@ fn clean_runs() -> impl Fn(State) -> Vec<u64> {
 fn every_bad_argument_is_refused_with_its_reason_and_changes_nothing() {
     let reference = clean_runs();
     let rows = all_rows();
+    eprintln!("{} rows", rows.len());
     let failures: Vec<String> = rows
         .iter()
         .filter_map(|row| check(row, &row.expect, &reference).err())
@@ -1125,97 +1126,65 @@ fn null_and_foreign_components_are_refused() {
     assert!(toy.finish() == Fmu::new_in(S).finish(), "the toy instance");
 }
 
-/// fmi2Instantiate refuses bad arguments with NULL, naming itself in the log when it can.
+/// One argument of fmi2Instantiate changed from a valid call.
+#[derive(Clone, Copy)]
+enum Change {
+    Name(*const c_char),
+    Type(Fmi2Type),
+    Guid(*const c_char),
+    Functions(*const Fmi2CallbackFunctions),
+}
+
+/// fmi2Instantiate refuses bad arguments with NULL, naming itself in the log when it has a
+/// logger; an instance of the same process is unaffected.
 #[test]
 fn instantiate_refuses_bad_arguments() {
+    let host = Fmu::new_in(S);
     let guid = CString::new(support::Toy::info().guid()).unwrap();
-    let wrong_guid = c"{00000000-0000-0000-0000-000000000000}";
+    let wrong = c"{00000000-0000-0000-0000-000000000000}".as_ptr();
     let log = Arc::new(Log::default());
     let callbacks = support::callbacks(&log);
     let mut silent = support::callbacks(&log);
     silent.logger = None;
-    type Bad<'a> = (
-        &'a str,
-        *const c_char,
-        Fmi2Type,
-        *const c_char,
-        *const Fmi2CallbackFunctions,
-        &'a str,
-    );
-    let cases: [Bad; 8] = [
+    let empty_name = "instanceName must be a non-empty string";
+    let cases = [
         (
             "wrong GUID",
-            c"x".as_ptr(),
-            FMI2_CO_SIMULATION,
-            wrong_guid.as_ptr(),
-            &*callbacks,
+            Change::Guid(wrong),
             "does not match this binary's",
         ),
         (
             "Model Exchange",
-            c"x".as_ptr(),
-            FMI2_MODEL_EXCHANGE,
-            guid.as_ptr(),
-            &*callbacks,
+            Change::Type(FMI2_MODEL_EXCHANGE),
             "fmuType = 0",
         ),
-        (
-            "fmuType 7",
-            c"x".as_ptr(),
-            7,
-            guid.as_ptr(),
-            &*callbacks,
-            "fmuType = 7",
-        ),
+        ("fmuType 7", Change::Type(7), "fmuType = 7"),
         (
             "empty instance name",
-            c"".as_ptr(),
-            FMI2_CO_SIMULATION,
-            guid.as_ptr(),
-            &*callbacks,
-            "instanceName must be a non-empty string",
+            Change::Name(c"".as_ptr()),
+            empty_name,
         ),
-        (
-            "instanceName = NULL",
-            ptr::null(),
-            FMI2_CO_SIMULATION,
-            guid.as_ptr(),
-            &*callbacks,
-            "instanceName must be a non-empty string",
-        ),
-        (
-            "GUID = NULL",
-            c"x".as_ptr(),
-            FMI2_CO_SIMULATION,
-            ptr::null(),
-            &*callbacks,
-            "GUID (null)",
-        ),
-        (
-            "functions = NULL",
-            c"x".as_ptr(),
-            FMI2_CO_SIMULATION,
-            guid.as_ptr(),
-            ptr::null(),
-            "",
-        ),
-        (
-            "logger = NULL",
-            c"x".as_ptr(),
-            FMI2_CO_SIMULATION,
-            guid.as_ptr(),
-            &*silent,
-            "",
-        ),
+        ("instanceName = NULL", Change::Name(ptr::null()), empty_name),
+        ("GUID = NULL", Change::Guid(ptr::null()), "GUID (null)"),
+        ("functions = NULL", Change::Functions(ptr::null()), ""),
+        ("logger = NULL", Change::Functions(&*silent), ""),
     ];
-    for (what, name, fmu_type, guid, functions, words) in cases {
+    for (what, change, words) in cases {
+        let (mut name, mut fmu_type, mut id) = (c"x".as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr());
+        let mut functions: *const Fmi2CallbackFunctions = &*callbacks;
+        match change {
+            Change::Name(n) => name = n,
+            Change::Type(t) => fmu_type = t,
+            Change::Guid(g) => id = g,
+            Change::Functions(f) => functions = f,
+        }
         let mark = log.lines().len();
         // SAFETY: each pointer is NULL or a live NUL-terminated string or callback table.
         let component = unsafe {
             c::fmi2Instantiate(
                 name,
                 fmu_type,
-                guid,
+                id,
                 ptr::null(),
                 functions,
                 FMI2_FALSE,
@@ -1234,6 +1203,10 @@ fn instantiate_refuses_bad_arguments() {
                 .unwrap_or_else(|e| panic!("{what}: {e}"));
         }
     }
+    assert!(
+        host.finish() == Fmu::new_in(S).finish(),
+        "the host instance"
+    );
 }
 
 #[test]
