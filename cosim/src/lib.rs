@@ -15,6 +15,19 @@
 //! - [`results`] is the CSV format of the results, written as the run goes and read back.
 //!
 //! `unsafe` code is confined to [`fmi2`]; every block states why it is sound.
+//!
+//! ```no_run
+//! # fn main() -> Result<(), cosim::Error> {
+//! let system = cosim::System::load("target/fmu/ClosedLoop.ssp")?;
+//! let columns = system.columns(&["plant.q[1]".to_string()])?;
+//! let master = cosim::master::Master::new(&system, &columns, &Default::default())?;
+//! let mut results = cosim::results::Results::new(master.columns().to_vec());
+//! let experiment = cosim::master::Experiment::new(0.0, 20.0, 1e-3)?;
+//! master.run(&experiment, system.bindings(), &mut results, &mut |_, _| {})?;
+//! println!("q1(20) = {:?}", results.column("plant.q[1]").and_then(|q| q.last().copied()));
+//! # Ok(())
+//! # }
+//! ```
 
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
