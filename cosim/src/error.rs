@@ -252,6 +252,16 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A sweep spec (or a sweep table) that cannot be used: a TOML error, an unknown key,
+    /// variable, distribution or metric, a bad value, or a table written by another spec.
+    Sweep {
+        /// The spec or table file.
+        file: PathBuf,
+        /// The line at fault, if known.
+        line: Option<usize>,
+        /// What is wrong, with suggestions.
+        message: String,
+    },
     /// An FMI call failed while the system was being initialised or stepped. The results
     /// recorded before the failure have been handed to the results sink.
     Simulation {
@@ -403,6 +413,16 @@ impl fmt::Display for Error {
                 cycle.join(" → ")
             ),
             Error::Setting { origin, message } => write!(f, "{origin}: {message}"),
+            Error::Sweep {
+                file,
+                line: Some(line),
+                message,
+            } => write!(f, "{}:{line}: {message}", file.display()),
+            Error::Sweep {
+                file,
+                line: None,
+                message,
+            } => write!(f, "{}: {message}", file.display()),
             Error::Experiment { message } => f.write_str(message),
             Error::WriteResults { system, source } => write!(
                 f,

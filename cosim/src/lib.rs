@@ -12,7 +12,9 @@
 //! - [`ssp`] and [`system`] read SSP 1.0 (`.ssp`, `.ssd`, `.ssv`) into a [`System`]:
 //!   components, checked connections, typed parameter bindings;
 //! - [`master`] runs a system over fixed communication steps (Gauss–Seidel or Jacobi);
-//! - [`results`] is the CSV format of the results, written as the run goes and read back.
+//! - [`results`] is the CSV format of the results, written as the run goes and read back;
+//! - [`sweep`] runs a system many times (grids, Monte Carlo draws) in parallel, into a
+//!   table that can be resumed after a kill and merged across shards.
 //!
 //! `unsafe` code is confined to [`fmi2`]; every block states why it is sound.
 
@@ -28,6 +30,7 @@ pub mod fmu;
 pub mod master;
 pub mod results;
 pub mod ssp;
+pub mod sweep;
 pub mod system;
 
 pub use error::{EntryProblem, Error, ErrorKind};

@@ -429,6 +429,9 @@ pub struct Master {
     strings: Vec<String>,
     algorithm: Algorithm,
     log_calls: bool,
+    /// `loggingOn` and the sink of the instances, for those [`Master::reset`] makes anew.
+    fmu_logging: bool,
+    log_sink: LogSink,
     algebraic_loop: Option<Vec<String>>,
     system_file: PathBuf,
     /// Per component, the value reference of each model variable (for bindings).
@@ -601,6 +604,8 @@ impl Master {
             string_columns,
             algorithm: options.algorithm,
             log_calls: options.log_fmi_calls,
+            fmu_logging: options.fmu_logging,
+            log_sink: options.log_sink.clone(),
             algebraic_loop,
             system_file: system.file().to_path_buf(),
             value_references: system
@@ -644,6 +649,19 @@ impl Master {
         sink: &mut dyn RowSink,
         progress: &mut dyn FnMut(u64, u64),
     ) -> Result<RunReport, Error> {
+        self.run_again(experiment, bindings, sink, progress)
+    }
+
+    /// [`Master::run`] without giving the master up, so that one set of instances serves
+    /// many runs (a sweep): call [`Master::reset`] between two runs. The first run of a
+    /// new master needs no reset.
+    pub fn run_again(
+        &mut self,
+        experiment: &Experiment,
+        bindings: &[Binding],
+        sink: &mut dyn RowSink,
+        progress: &mut dyn FnMut(u64, u64),
+    ) -> Result<RunReport, Error> {
         let started = Instant::now();
         let mut rows = 0u64;
         let outcome = self.run_inner(experiment, bindings, sink, progress, &mut rows);
@@ -656,6 +674,34 @@ impl Master {
             elapsed: started.elapsed(),
             ended_by,
         })
+    }
+
+    /// Makes the instances ready for another run: `fmi2Reset` on each (FMI 2.0: back to
+    /// the state after instantiation, every variable at its start value). An instance that
+    /// refuses the reset (an FMU in a state it cannot leave, e.g. after fmi2Fatal or an
+    /// incomplete fmi2Reset) is freed and instantiated anew from `system`, which must be the
+    /// system this master was made from. The binaries stay loaded either way.
+    pub fn reset(&mut self, system: &System) -> Result<(), Error> {
+        for (i, component) in system.components().iter().enumerate() {
+            let Some(inst) = self.instances.get_mut(i) else {
+                break;
+            };
+            if self.log_calls {
+                eprintln!("[{}] fmi2Reset()", inst.name());
+            }
+            if inst.reset().is_err() {
+                if self.log_calls {
+                    eprintln!("[{}] fmi2FreeInstance(); fmi2Instantiate()", inst.name());
+                }
+                // The new instance is made first: should that fail, the old one stays.
+                *inst = component.fmu.instantiate(
+                    &component.name,
+                    self.fmu_logging,
+                    self.log_sink.clone(),
+                )?;
+            }
+        }
+        Ok(())
     }
 
     fn sink_error(&self, source: io::Error) -> Error {

@@ -156,6 +156,13 @@ impl Results {
         self.data.get(k * width..(k + 1) * width)
     }
 
+    /// Removes every row, keeping the columns (and the memory, for the next run).
+    pub fn clear(&mut self) {
+        self.time.clear();
+        self.data.clear();
+        self.text.clear();
+    }
+
     /// Appends a row: its time and one value per column (NaN in String columns, whose
     /// values are then empty: see [`Results::push_with_strings`]).
     pub fn push(&mut self, time: f64, values: &[f64]) -> Result<(), String> {

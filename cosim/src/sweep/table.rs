@@ -1,0 +1,302 @@
+//! The sweep table on disk: one CSV row per run (`run,grid,sample,status,error,` then the
+//! variables, then the metrics), written whole and flushed as runs finish, read back to
+//! resume, merged across shards.
+//!
+//! A row is one line: the error text has its line breaks replaced by spaces, and a field
+//! with a comma or a quote is quoted as RFC 4180 says. So a file cut by a kill at any
+//! moment holds complete rows and at most one torn last line (without its line break),
+//! which [`read_table`] reports and resuming drops.
+
+use std::collections::BTreeMap;
+use std::fs::{self, File};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::error::Error;
+use crate::results::format_f64;
+
+/// The fixed columns before the variables.
+pub const FIXED_COLUMNS: [&str; 5] = ["run", "grid", "sample", "status", "error"];
+
+/// Appends `text` as one CSV field: quoted when it holds a comma, a quote or a line break.
+pub fn push_field(text: &str, out: &mut String) {
+    if text.contains([',', '"', '\n', '\r']) {
+        out.push('"');
+        for c in text.chars() {
+            if c == '"' {
+                out.push('"');
+            }
+            out.push(c);
+        }
+        out.push('"');
+    } else {
+        out.push_str(text);
+    }
+}
+
+/// Appends a number with round-trip precision (`NaN`, `inf` as the results CSV writes them).
+pub fn push_number(x: f64, out: &mut String) {
+    format_f64(x, out);
+}
+
+/// The header line (with its line break) for these variable and metric columns.
+pub fn header(variables: &[String], metrics: &[String]) -> String {
+    let mut h = FIXED_COLUMNS.join(",");
+    for name in variables.iter().chain(metrics) {
+        h.push(',');
+        push_field(name, &mut h);
+    }
+    h.push('\n');
+    h
+}
+
+/// The number of fields of a CSV line (quotes respected), or `None` if a quote is open.
+fn field_count(line: &str) -> Option<usize> {
+    let mut count = 1;
+    let mut quoted = false;
+    for c in line.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            ',' if !quoted => count += 1,
+            _ => {}
+        }
+    }
+    (!quoted).then_some(count)
+}
+
+/// A sweep table read back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableFile {
+    /// The file.
+    pub path: PathBuf,
+    /// The header line, with its line break.
+    pub header: String,
+    /// The complete rows: run id → the line, with its line break.
+    pub rows: BTreeMap<u64, String>,
+    /// The length in bytes of the header and the complete rows (what a resume keeps).
+    pub complete_len: u64,
+    /// A last line without its line break (a row torn by a kill), if any.
+    pub torn: Option<String>,
+}
+
+/// Reads a sweep table: the header, each complete row by run id (a row that appears twice
+/// must be the same both times), and a torn last line. Errors name the file and line.
+pub fn read_table(path: &Path) -> Result<TableFile, Error> {
+    let text = fs::read_to_string(path).map_err(|source| Error::Io {
+        action: "read",
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let fail = |line: Option<usize>, message: String| Error::Sweep {
+        file: path.to_path_buf(),
+        line,
+        message,
+    };
+    let Some(header_end) = text.find('\n') else {
+        return Err(fail(
+            Some(1),
+            "no complete header line: not a sweep table (or one killed before its header \
+             was written; delete it and start again)"
+                .to_owned(),
+        ));
+    };
+    let header = text[..=header_end].to_owned();
+    if !header.starts_with("run,grid,sample,status,error") {
+        return Err(fail(
+            Some(1),
+            "not a sweep table: the header does not start with run,grid,sample,status,error"
+                .to_owned(),
+        ));
+    }
+    let width = field_count(header.trim_end()).unwrap_or(0);
+    let mut rows = BTreeMap::new();
+    let mut offset = header_end + 1;
+    let mut line_no = 1;
+    let mut torn = None;
+    while offset < text.len() {
+        line_no += 1;
+        let rest = &text[offset..];
+        let Some(end) = rest.find('\n') else {
+            torn = Some(rest.to_owned());
+            break;
+        };
+        let line = &rest[..=end];
+        offset += end + 1;
+        let body = line.trim_end_matches(['\n', '\r']);
+        if field_count(body) != Some(width) {
+            return Err(fail(
+                Some(line_no),
+                format!(
+                    "a row of {} fields under a header of {width}",
+                    field_count(body).map_or_else(|| "unbalanced".to_owned(), |n| n.to_string())
+                ),
+            ));
+        }
+        let id_text = body.split(',').next().unwrap_or("");
+        let id: u64 = id_text.parse().map_err(|_| {
+            fail(
+                Some(line_no),
+                format!("`{id_text}` is not a run id (a whole number)"),
+            )
+        })?;
+        if let Some(first) = rows.insert(id, line.to_owned())
+            && first != line
+        {
+            return Err(fail(
+                Some(line_no),
+                format!("run {id} appears twice with different contents"),
+            ));
+        }
+    }
+    let complete_len = match &torn {
+        Some(t) => (text.len() - t.len()) as u64,
+        None => text.len() as u64,
+    };
+    Ok(TableFile {
+        path: path.to_path_buf(),
+        header,
+        rows,
+        complete_len,
+        torn,
+    })
+}
+
+/// Writes `header` and `rows` (in run order) to `path` through a temporary file in the same
+/// folder, renamed into place: a reader never sees half a table.
+pub fn write_sorted(path: &Path, header: &str, rows: &BTreeMap<u64, String>) -> Result<(), Error> {
+    let io = |action: &'static str, p: &Path| {
+        let p = p.to_path_buf();
+        move |source| Error::Io {
+            action,
+            path: p,
+            source,
+        }
+    };
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".sorting");
+    let temp = path.with_file_name(name);
+    let mut text =
+        String::with_capacity(header.len() + rows.values().map(String::len).sum::<usize>());
+    text.push_str(header);
+    for line in rows.values() {
+        text.push_str(line);
+    }
+    let mut file = File::create(&temp).map_err(io("create", &temp))?;
+    file.write_all(text.as_bytes())
+        .map_err(io("write", &temp))?;
+    file.sync_all().map_err(io("write", &temp))?;
+    drop(file);
+    fs::rename(&temp, path).map_err(io("replace", path))?;
+    Ok(())
+}
+
+/// Merges sweep tables (shards) into one sorted by run id. Every input must have the same
+/// header and no torn line; a run in several inputs must have the same row in each.
+pub fn merge(inputs: &[PathBuf], output: &Path) -> Result<MergeReport, Error> {
+    let Some(first) = inputs.first() else {
+        return Err(Error::Sweep {
+            file: output.to_path_buf(),
+            line: None,
+            message: "nothing to merge: no input tables".to_owned(),
+        });
+    };
+    let mut header: Option<(String, PathBuf)> = None;
+    let mut rows: BTreeMap<u64, (String, PathBuf)> = BTreeMap::new();
+    let mut duplicates = 0u64;
+    for path in inputs {
+        let t = read_table(path)?;
+        if let Some(torn) = &t.torn {
+            return Err(Error::Sweep {
+                file: path.clone(),
+                line: None,
+                message: format!(
+                    "ends with a torn row ({} bytes without a line break): that sweep was \
+                     interrupted; finish it with --resume before merging",
+                    torn.len()
+                ),
+            });
+        }
+        match &header {
+            None => header = Some((t.header.clone(), path.clone())),
+            Some((h, from)) if *h != t.header => {
+                return Err(Error::Sweep {
+                    file: path.clone(),
+                    line: Some(1),
+                    message: format!(
+                        "its header differs from that of {} (tables of different specs)",
+                        from.display()
+                    ),
+                });
+            }
+            Some(_) => {}
+        }
+        for (id, line) in t.rows {
+            match rows.get(&id) {
+                Some((other, from)) if *other != line => {
+                    return Err(Error::Sweep {
+                        file: path.clone(),
+                        line: None,
+                        message: format!(
+                            "run {id} differs from its row in {}:\n  {}\n  {}",
+                            from.display(),
+                            other.trim_end(),
+                            line.trim_end()
+                        ),
+                    });
+                }
+                Some(_) => duplicates += 1,
+                None => {
+                    rows.insert(id, (line, path.clone()));
+                }
+            }
+        }
+    }
+    let (header, _) = header.unwrap_or_else(|| (String::new(), first.clone()));
+    let rows: BTreeMap<u64, String> = rows.into_iter().map(|(id, (l, _))| (id, l)).collect();
+    write_sorted(output, &header, &rows)?;
+    Ok(MergeReport {
+        rows: rows.len() as u64,
+        duplicates,
+    })
+}
+
+/// What [`merge`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MergeReport {
+    /// Rows written.
+    pub rows: u64,
+    /// Identical rows found in more than one input (written once).
+    pub duplicates: u64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fields_and_torn_lines() {
+        let mut s = String::new();
+        push_field("a,b \"c\"", &mut s);
+        assert_eq!(s, "\"a,b \"\"c\"\"\"");
+        assert_eq!(field_count("1,\"x,y\",3"), Some(3));
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("t.csv");
+        let h = header(&["p.x[1,2]".to_owned()], &["m".to_owned()]);
+        assert_eq!(h, "run,grid,sample,status,error,\"p.x[1,2]\",m\n");
+        fs::write(
+            &path,
+            format!("{h}1,0,1,ok,,2.0,3.0\n0,0,0,ok,,1.0,2.0\n2,0,2,o"),
+        )
+        .expect("w");
+        let t = read_table(&path).expect("read");
+        assert_eq!(t.rows.keys().copied().collect::<Vec<_>>(), [0, 1]);
+        assert_eq!(t.torn.as_deref(), Some("2,0,2,o"));
+        assert_eq!(
+            t.complete_len as usize,
+            fs::read(&path).expect("r").len() - 7
+        );
+        fs::write(&path, format!("{h}1,0,1,ok,,2.0\n")).expect("w");
+        let e = read_table(&path).expect_err("short row");
+        assert!(e.to_string().contains(":2: a row of 6 fields"), "{e}");
+    }
+}
