@@ -21,6 +21,8 @@ use model_description::{Causality, ModelDescription, ScalarVariable, TypeKind, V
 use rise_cosim::scenarios::{self, SCENARIOS};
 use rise_cosim::settings;
 
+mod sweep_cmd;
+
 /// `println!` that ends the program quietly when stdout is closed (`rise-cosim info X | head`)
 /// instead of panicking on the broken pipe; any other write error is reported.
 macro_rules! outln {
@@ -203,7 +205,15 @@ enum Command {
         /// Also draw `<stem>.png` beside each CSV.
         #[arg(long)]
         plots: bool,
+        /// Print the five figures of one run as a JSON object (max_abs_e_last5s, rms_e,
+        /// rms_e_last5s, max_abs_u_plus_d_last5s, tv_u_per_s), as a sweep's table has them.
+        #[arg(long, conflicts_with = "plots")]
+        json: bool,
     },
+    /// Run a system many times (a grid, Monte Carlo draws, or both) from a TOML spec into
+    /// a table of one row per run; `sweep merge` joins the tables of shards.
+    #[command(long_about = sweep_cmd::SWEEP_HELP)]
+    Sweep(sweep_cmd::SweepArgs),
 }
 
 /// The scenario's settings (if any) followed by the --set ones, for `gains` and `tune`.
@@ -358,13 +368,25 @@ fn main() -> ExitCode {
             }
             Ok(())
         }),
-        Command::Report { csv, plots } => match rise_cosim::report::report(&csv, plots) {
+        Command::Report {
+            csv, json: true, ..
+        } => match csv.as_slice() {
+            [one] => rise_cosim::report::report_json(one)
+                .map(|text| out!("{text}"))
+                .map_err(|message| Failure::new(Exit::Load, message)),
+            _ => Err(Failure::new(
+                Exit::Load,
+                "report --json takes one result CSV (the figures of one run)",
+            )),
+        },
+        Command::Report { csv, plots, .. } => match rise_cosim::report::report(&csv, plots) {
             Ok(table) => {
                 out!("{table}");
                 Ok(())
             }
             Err(message) => Err(Failure::new(Exit::Load, message)),
         },
+        Command::Sweep(args) => sweep_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -211,7 +211,31 @@ fn worst(values: &[f64]) -> f64 {
     })
 }
 
+/// The keys of the five figures of a run (design contract §7), in the order of
+/// [`ScenarioMetrics::paper_values`]: the columns of a sweep table and the keys of
+/// `rise-cosim report --json`.
+pub const PAPER_METRICS: [&str; 5] = [
+    "max_abs_e_last5s",
+    "rms_e",
+    "rms_e_last5s",
+    "max_abs_u_plus_d_last5s",
+    "tv_u_per_s",
+];
+
 impl ScenarioMetrics {
+    /// The five figures, worst joint, in the order of [`PAPER_METRICS`]: what the
+    /// report's table, `report --json` and a sweep's default metrics all print. `None` where
+    /// a figure is absent (no `plant.d` columns; a run that ends by 10 s).
+    pub fn paper_values(&self) -> [Option<f64>; 5] {
+        [
+            Some(self.max_abs_error_final()),
+            Some(self.rms_error()),
+            Some(self.rms_error_final()),
+            self.max_abs_u_plus_d_final(),
+            self.u_variation_per_second(),
+        ]
+    }
+
     /// max |q̃| over the last 5 s, worst joint \[rad\].
     pub fn max_abs_error_final(&self) -> f64 {
         worst(&self.max_abs_error_final)
@@ -502,15 +526,8 @@ pub fn format_table(rows: &[ScenarioMetrics]) -> String {
     let body: Vec<[String; 7]> = rows
         .iter()
         .map(|m| {
-            [
-                m.name.clone(),
-                format!("{:.3}", m.stop_time),
-                cell(Some(m.max_abs_error_final())),
-                cell(Some(m.rms_error())),
-                cell(Some(m.rms_error_final())),
-                cell(m.max_abs_u_plus_d_final()),
-                cell(m.u_variation_per_second()),
-            ]
+            let [a, b, c, d, e] = m.paper_values().map(cell);
+            [m.name.clone(), format!("{:.3}", m.stop_time), a, b, c, d, e]
         })
         .collect();
     let mut widths = [0usize; 7];
@@ -588,4 +605,74 @@ fn scenario_name(path: &Path) -> String {
     path.file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| path.display().to_string())
+}
+
+/// The five figures as one JSON object keyed by [`PAPER_METRICS`], numbers with round-trip
+/// precision (the digits a sweep table holds), `null` where a figure is absent or not finite.
+pub fn paper_json(m: &ScenarioMetrics) -> String {
+    let mut out = String::from("{");
+    for (i, (key, value)) in PAPER_METRICS.iter().zip(m.paper_values()).enumerate() {
+        if i > 0 {
+            out.push_str(", ");
+        }
+        let _ = write!(out, "\"{key}\": ");
+        match value {
+            Some(v) if v.is_finite() => cosim::results::format_f64(v, &mut out),
+            _ => out.push_str("null"),
+        }
+    }
+    out.push_str("}\n");
+    out
+}
+
+/// `rise-cosim report --json RESULT.csv`: the five figures of one run.
+pub fn report_json(csv: &Path) -> Result<String, String> {
+    let table = Table::read_csv(csv)?;
+    let m = metrics(&table, &scenario_name(csv)).map_err(|e| format!("{}: {e}", csv.display()))?;
+    Ok(paper_json(&m))
+}
+
+/// The five figures as a sweep's metric group, for a system whose variables are `names`
+/// (`instance.variable`): the joints i with both `controller.e[i]` and `controller.u[i]`,
+/// and `plant.d[i]` when every such joint has it. `None` when the system has no such
+/// joint (then a sweep has no default metrics). Each run's recorded columns go through the
+/// very functions of [`metrics`], so a sweep's figures are the report's, bit for bit.
+pub fn paper_sweep_metric<'a>(
+    names: impl IntoIterator<Item = &'a str>,
+) -> Option<cosim::sweep::Metric> {
+    let names: Vec<&str> = names.into_iter().collect();
+    let has = |n: &str| names.contains(&n);
+    let mut joints: Vec<u32> = names
+        .iter()
+        .filter_map(|n| joint_index(n, "controller.e"))
+        .filter(|i| has(&format!("controller.u[{i}]")))
+        .collect();
+    joints.sort_unstable();
+    joints.dedup();
+    if joints.is_empty() {
+        return None;
+    }
+    let mut columns: Vec<String> = Vec::new();
+    for i in &joints {
+        columns.push(format!("controller.e[{i}]"));
+        columns.push(format!("controller.u[{i}]"));
+    }
+    if joints.iter().all(|i| has(&format!("plant.d[{i}]"))) {
+        columns.extend(joints.iter().map(|i| format!("plant.d[{i}]")));
+    }
+    Some(cosim::sweep::Metric::group(
+        PAPER_METRICS.iter().map(|k| k.to_string()).collect(),
+        columns,
+        |results, out| {
+            let Ok(table) = Table::from_results(results) else {
+                return;
+            };
+            let Ok(m) = metrics(&table, "sweep") else {
+                return;
+            };
+            for (o, v) in out.iter_mut().zip(m.paper_values()) {
+                *o = v.unwrap_or(f64::NAN);
+            }
+        },
+    ))
 }

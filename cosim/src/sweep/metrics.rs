@@ -25,16 +25,18 @@ use std::sync::Arc;
 use super::spec::{MetricEntry, MetricFunction};
 use crate::results::Results;
 
-/// The function of a metric: the run's recorded columns (see [`Metric::columns`]) to one
-/// number. NaN for "undefined".
-pub type MetricFn = dyn Fn(&Results) -> f64 + Send + Sync;
+/// The function of a metric group: the run's recorded columns (see [`Metric::columns`])
+/// to one number per name, written into the slice (which holds NaN on entry). NaN for
+/// "undefined".
+pub type MetricFn = dyn Fn(&Results, &mut [f64]) + Send + Sync;
 
-/// A named metric and the columns it reads.
+/// Named metrics computed together from the columns they read (one function may give
+/// several figures, so that work they share is done once per run).
 #[derive(Clone)]
 pub struct Metric {
-    /// Its column in the sweep table.
-    pub name: String,
-    /// The `instance.variable` columns it needs; only these are recorded.
+    /// Their columns in the sweep table.
+    pub names: Vec<String>,
+    /// The `instance.variable` columns they need; only these are recorded.
     pub columns: Vec<String>,
     /// The function.
     pub compute: Arc<MetricFn>,
@@ -43,24 +45,44 @@ pub struct Metric {
 impl std::fmt::Debug for Metric {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Metric")
-            .field("name", &self.name)
+            .field("names", &self.names)
             .field("columns", &self.columns)
             .finish_non_exhaustive()
     }
 }
 
 impl Metric {
-    /// A metric from any function.
+    /// One metric from any function.
     pub fn new(
         name: impl Into<String>,
         columns: Vec<String>,
         compute: impl Fn(&Results) -> f64 + Send + Sync + 'static,
     ) -> Metric {
         Metric {
-            name: name.into(),
+            names: vec![name.into()],
+            columns,
+            compute: Arc::new(move |r, out| out[0] = compute(r)),
+        }
+    }
+
+    /// Several metrics from one function that fills one value per name.
+    pub fn group(
+        names: Vec<String>,
+        columns: Vec<String>,
+        compute: impl Fn(&Results, &mut [f64]) + Send + Sync + 'static,
+    ) -> Metric {
+        Metric {
+            names,
             columns,
             compute: Arc::new(compute),
         }
+    }
+
+    /// The values for one run's results, one per name.
+    pub fn values(&self, results: &Results) -> Vec<f64> {
+        let mut out = vec![f64::NAN; self.names.len()];
+        (self.compute)(results, &mut out);
+        out
     }
 
     /// The metric of a `[metrics]` expression.

@@ -374,23 +374,26 @@ impl<'a> Plan<'a> {
         }
 
         // The recorded columns: those the metrics read, each once.
-        let mut record: Vec<VarRef> = Vec::new();
-        for m in &metrics {
-            let line = spec
-                .metrics
+        let line_of_metric = |name: &str| {
+            spec.metrics
                 .iter()
                 .flatten()
-                .find(|e| e.name == m.name)
-                .map(|e| e.line);
+                .find(|e| e.name == name)
+                .map(|e| e.line)
+        };
+        let mut record: Vec<VarRef> = Vec::new();
+        for m in &metrics {
+            let first = m.names.first().map(String::as_str).unwrap_or("");
+            let line = line_of_metric(first);
             for c in &m.columns {
-                let v = system.resolve(c).map_err(|msg| {
-                    spec_error(&spec, line, format!("metric `{}`: {msg}", m.name))
-                })?;
+                let v = system
+                    .resolve(c)
+                    .map_err(|msg| spec_error(&spec, line, format!("metric `{first}`: {msg}")))?;
                 if system.variable(v).base_type() == BaseType::String {
                     return Err(spec_error(
                         &spec,
                         line,
-                        format!("metric `{}`: `{c}` is a String variable", m.name),
+                        format!("metric `{first}`: `{c}` is a String variable"),
                     ));
                 }
                 if !record.contains(&v) {
@@ -408,24 +411,15 @@ impl<'a> Plan<'a> {
             .collect();
         let mut names: Vec<&str> = table::FIXED_COLUMNS.to_vec();
         names.extend(variables.iter().map(String::as_str));
-        for m in &metrics {
-            if names.contains(&m.name.as_str()) {
-                let line = spec
-                    .metrics
-                    .iter()
-                    .flatten()
-                    .find(|e| e.name == m.name)
-                    .map(|e| e.line);
+        for name in metrics.iter().flat_map(|m| &m.names) {
+            if names.contains(&name.as_str()) {
                 return Err(spec_error(
                     &spec,
-                    line,
-                    format!(
-                        "metric `{}` has the name of another column of the table",
-                        m.name
-                    ),
+                    line_of_metric(name),
+                    format!("metric `{name}` has the name of another column of the table"),
                 ));
             }
-            names.push(&m.name);
+            names.push(name);
         }
         if spec.runs() == 0 || spec.runs() > 1 << 48 {
             return Err(spec_error(
@@ -488,7 +482,7 @@ impl<'a> Plan<'a> {
 
     /// The metric columns.
     pub fn metric_names(&self) -> Vec<String> {
-        self.metrics.iter().map(|m| m.name.clone()).collect()
+        self.metrics.iter().flat_map(|m| m.names.clone()).collect()
     }
 
     /// The table's header line.
@@ -860,9 +854,13 @@ impl<'p, 'a> Worker<'p, 'a> {
             table::push_field(c, &mut line);
         }
         for m in &plan.metrics {
-            line.push(',');
             if status == Status::Ok {
-                table::push_number((m.compute)(&self.results), &mut line);
+                for x in m.values(&self.results) {
+                    line.push(',');
+                    table::push_number(x, &mut line);
+                }
+            } else {
+                line.extend(std::iter::repeat_n(',', m.names.len()));
             }
         }
         line.push('\n');

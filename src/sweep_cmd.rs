@@ -1,0 +1,340 @@
+//! `rise-cosim sweep SPEC.toml --output runs.csv` and `rise-cosim sweep merge`: the command
+//! line over [`cosim::sweep`], with the paper's scenarios and default metrics.
+
+use std::collections::BTreeSet;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use clap::{Args, Subcommand};
+
+use cosim::master::Options;
+use cosim::sweep::{self, Baseline, Metric, Plan, Progress, RunOptions, Shard, Spec, Traces};
+use cosim::system::System;
+use rise_cosim::report::paper_sweep_metric;
+use rise_cosim::scenarios;
+
+use crate::{Exit, Failure};
+
+/// The help of `rise-cosim sweep`: the spec format, in full.
+pub const SWEEP_HELP: &str = "\
+Run one system many times: a full-factorial grid, Monte Carlo draws, or both, on --jobs
+workers, into a table with one row per run (design contract §7). A documented example spec
+is examples/robustness.toml.
+
+The spec is a TOML file; paths in it are relative to its folder:
+
+  system = \"../target/fmu/ClosedLoop.ssp\"   # required: .ssp, .ssd or .fmu
+  scenario = \"fig4-tracking\"               # optional: settings and experiment as --scenario
+  start_time = 0.0                         # optional overrides of the experiment
+  stop_time = 20.0
+  step = 1e-3
+  algorithm = \"gauss-seidel\"               # or \"jacobi\"
+  samples = 200                            # Monte Carlo draws per grid point (default 1)
+  seed = 7                                 # default 0
+
+  [set]                                    # fixed for every run, after the scenario
+  \"controller.K_rho[1]\" = 120
+
+  [grid]                                   # every combination; enumeration items by name
+  \"controller.law\" = [\"RISE\", \"SlidingMode\"]
+  \"controller.K_rho[2]\" = [0, 50, 120]
+
+  [sample]                                 # each run draws each of these independently
+  \"plant.m[1]\" = { uniform = [0.09, 0.11] }
+  \"plant.k_L\" = { normal = [20.0, 1.0] }           # mean, standard deviation
+  \"plant.dist_amp[1]\" = { scale = [0.8, 1.2] }     # the nominal value times U(0.8, 1.2)
+
+  [metrics]                                # optional; default: the paper's five (below)
+  final_q1 = \"final(plant.q[1])\"           # final, max_abs, rms, mean, tv_per_s
+  peak_u1 = \"max_abs(controller.u[1], 0, 20)\"   # optional window t0, t1 in s
+
+Runs: grid points g = 0..G-1 in the order the [grid] keys are written, the last key
+fastest; samples s = 0..S-1; run id r = g*S + s. Sample s draws the same values at every
+grid point (common random numbers); a draw depends only on (seed, s, variable name), so the
+table does not depend on --jobs, shards, order or machine. The nominal value of `scale` is
+what the run would otherwise use (FMU start, SSP binding, scenario, [set]).
+
+Every variable is checked against the system before any run: a typo fails the sweep at
+once, naming the spec's line. The table: run,grid,sample,status,error, then every grid, set
+and sampled variable (the values set, round-trip precision), then the metrics. status is ok,
+refused (a value an FMU refused before the run; its message in error) or failed (an FMU
+error during the run, with its time); neither stops the sweep. Without [metrics], the
+metrics are the paper's five, as `rise-cosim report --json` gives them, when the system has
+controller.e[i] and controller.u[i]: max_abs_e_last5s, rms_e, rms_e_last5s,
+max_abs_u_plus_d_last5s, tv_u_per_s.
+
+Rows are written whole as runs finish, so a sweep killed at any moment (kill -9 included)
+keeps every finished run; --resume runs only the missing ids. When every run of the shard
+has its row, the table is rewritten in run order: a sweep, a resumed sweep and merged
+shards give the same file, bit for bit. Exit 0 when every run of the shard has a row,
+whatever its status; 3 for a spec or system that cannot be used; 4 if the table cannot be
+written.";
+
+/// `rise-cosim sweep`.
+#[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    command: Option<SweepCommand>,
+    /// The spec (TOML; see above and examples/robustness.toml).
+    #[arg(required = true, value_name = "SPEC.toml")]
+    spec: Option<PathBuf>,
+    /// The table to write (or, with --resume, to complete).
+    #[arg(long, short, required = true, value_name = "runs.csv")]
+    output: Option<PathBuf>,
+    /// Workers (threads) [default: the number of cores].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    jobs: Option<u32>,
+    /// Run only the ids r with r mod N = K - 1 (a Slurm job array, a Kubernetes indexed
+    /// Job); merge the shards' tables with `rise-cosim sweep merge`.
+    #[arg(long, value_name = "K/N", value_parser = Shard::parse)]
+    shard: Option<Shard>,
+    /// Keep the rows already in the output (a torn last line is dropped) and run only the
+    /// missing ids.
+    #[arg(long)]
+    resume: bool,
+    /// Write the full results (every input and output) of the runs --trace-runs names to
+    /// DIR/run-<id>.csv, to look at an outlier.
+    #[arg(long, value_name = "DIR", requires = "trace_runs")]
+    traces: Option<PathBuf>,
+    /// The run ids for --traces: comma-separated ids and ranges, e.g. 3,17,100-120.
+    #[arg(long, value_name = "IDS", requires = "traces")]
+    trace_runs: Option<String>,
+    /// Print the FMUs' warnings (e.g. the controller's certificate warning, once per run);
+    /// they are dropped by default. Errors are in each run's `error` field either way.
+    #[arg(long)]
+    fmu_warnings: bool,
+    /// No progress line and no summary.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Subcommand, Debug)]
+enum SweepCommand {
+    /// Merge sweep tables (shards) into one, sorted by run id; refuses tables of different
+    /// specs, torn rows, and a run whose rows differ.
+    Merge {
+        /// The tables.
+        #[arg(required = true, value_name = "A.csv")]
+        inputs: Vec<PathBuf>,
+        /// The merged table.
+        #[arg(long, short, value_name = "all.csv")]
+        output: PathBuf,
+    },
+}
+
+/// `3,17,100-120` as a set of ids.
+fn parse_ids(text: &str) -> Result<BTreeSet<u64>, String> {
+    let mut out = BTreeSet::new();
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let bad = || format!("--trace-runs: `{part}` is not a run id or a range a-b");
+        match part.split_once('-') {
+            Some((a, b)) => {
+                let (a, b): (u64, u64) = (
+                    a.trim().parse().map_err(|_| bad())?,
+                    b.trim().parse().map_err(|_| bad())?,
+                );
+                if a > b || b - a > 1_000_000 {
+                    return Err(bad());
+                }
+                out.extend(a..=b);
+            }
+            None => {
+                out.insert(part.parse().map_err(|_| bad())?);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Runs `rise-cosim sweep`.
+pub fn run(args: SweepArgs) -> Result<(), Failure> {
+    if let Some(SweepCommand::Merge { inputs, output }) = args.command {
+        let report = sweep::merge(&inputs, &output)?;
+        if !args.quiet {
+            eprintln!(
+                "rise-cosim: merged {} tables: {} runs{} -> {}",
+                inputs.len(),
+                report.rows,
+                if report.duplicates > 0 {
+                    format!(" ({} identical duplicates written once)", report.duplicates)
+                } else {
+                    String::new()
+                },
+                output.display()
+            );
+        }
+        return Ok(());
+    }
+    let (Some(spec_path), Some(output)) = (args.spec, args.output) else {
+        return Err(Failure::new(
+            Exit::Load,
+            "sweep needs SPEC.toml and --output runs.csv (see `rise-cosim sweep --help`)",
+        ));
+    };
+    let traces = match (&args.traces, &args.trace_runs) {
+        (Some(dir), Some(ids)) => Some(Traces {
+            dir: dir.clone(),
+            runs: parse_ids(ids).map_err(|m| Failure::new(Exit::Load, m))?,
+        }),
+        _ => None,
+    };
+    let spec = Spec::load(&spec_path)?;
+    let scenario = spec
+        .scenario
+        .as_deref()
+        .map(scenarios::find)
+        .transpose()
+        .map_err(|e| Failure::new(Exit::Load, format!("{}: {e}", spec_path.display())))?;
+    let system = System::load(&spec.system)?;
+    let baseline = match scenario {
+        Some(s) => Baseline {
+            bindings: s.bindings(&system)?,
+            start_time: Some(s.start_time),
+            stop_time: Some(s.stop_time),
+            step: Some(s.step_size),
+        },
+        None => Baseline::default(),
+    };
+    let metrics: Vec<Metric> = match &spec.metrics {
+        Some(entries) => entries.iter().map(Metric::expression).collect(),
+        None => {
+            let names: Vec<String> = system
+                .components()
+                .iter()
+                .enumerate()
+                .flat_map(|(ci, c)| (0..c.model().model_variables.len()).map(move |vi| (ci, vi)))
+                .map(|(component, variable)| {
+                    system.variable_name(cosim::system::VarRef {
+                        component,
+                        variable,
+                    })
+                })
+                .collect();
+            paper_sweep_metric(names.iter().map(String::as_str))
+                .into_iter()
+                .collect()
+        }
+    };
+    let plan = Plan::new(&system, spec, baseline, metrics)?;
+    let jobs = args.jobs.map(|j| j as usize).unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    let options = RunOptions {
+        jobs,
+        shard: args.shard,
+        resume: args.resume,
+        traces,
+        master: Options {
+            log_sink: if args.fmu_warnings {
+                crate::fmu_log_sink(false, true)
+            } else {
+                cosim::fmi2::null_sink()
+            },
+            ..Options::default()
+        },
+    };
+    let mut line = ProgressLine::new(!args.quiet && std::io::stderr().is_terminal());
+    let summary = plan.run(&output, &options, &mut |p| line.update(p))?;
+    line.clear();
+    let p = summary.progress;
+    if !args.quiet {
+        eprintln!(
+            "rise-cosim: sweep {}: {} of {} runs{} in {:.1} s on {} workers ({} ok, {} \
+             refused, {} failed{}) -> {}",
+            plan.spec().file.display(),
+            p.done - p.resumed,
+            p.total,
+            match options.shard {
+                Some(s) => format!(" of shard {}/{}", s.index + 1, s.count),
+                None => String::new(),
+            },
+            summary.elapsed.as_secs_f64(),
+            summary.jobs,
+            p.ok,
+            p.refused,
+            p.failed,
+            if p.resumed > 0 {
+                format!("; {} kept from before", p.resumed)
+            } else {
+                String::new()
+            },
+            output.display()
+        );
+    }
+    if p.done != p.total {
+        return Err(Failure::new(
+            Exit::Simulation,
+            format!(
+                "{} of {} runs have no row in {}",
+                p.total - p.done,
+                p.total,
+                output.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `runs 120/1000 (12.0%), 3 failed, 1 refused, ETA 41 s` on stderr, redrawn at most
+/// ten times a second, only on a terminal.
+struct ProgressLine {
+    enabled: bool,
+    started: Instant,
+    first_done: Option<u64>,
+    last_draw: Option<Instant>,
+}
+
+impl ProgressLine {
+    fn new(enabled: bool) -> Self {
+        ProgressLine {
+            enabled,
+            started: Instant::now(),
+            first_done: None,
+            last_draw: None,
+        }
+    }
+
+    fn update(&mut self, p: &Progress) {
+        if !self.enabled {
+            return;
+        }
+        let first = *self.first_done.get_or_insert(p.done);
+        let now = Instant::now();
+        if self
+            .last_draw
+            .is_some_and(|t| now.duration_since(t) < Duration::from_millis(100))
+            && p.done != p.total
+        {
+            return;
+        }
+        self.last_draw = Some(now);
+        let made = p.done - first;
+        let elapsed = now.duration_since(self.started).as_secs_f64();
+        let eta = if made > 0 {
+            format!(
+                "ETA {:.0} s",
+                elapsed / made as f64 * (p.total - p.done) as f64
+            )
+        } else {
+            "ETA -".to_owned()
+        };
+        eprint!(
+            "\rruns {}/{} ({:.1}%), {} failed, {} refused, {eta}   ",
+            p.done,
+            p.total,
+            100.0 * p.done as f64 / p.total.max(1) as f64,
+            p.failed,
+            p.refused
+        );
+    }
+
+    fn clear(&mut self) {
+        if self.last_draw.is_some() {
+            eprint!("\r{}\r", " ".repeat(79));
+        }
+    }
+}
