@@ -9,3 +9,4 @@ pub mod plot;
 pub mod report;
 pub mod scenarios;
 pub mod settings;
+pub mod sweep_report;

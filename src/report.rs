@@ -483,7 +483,7 @@ fn metrics_of_signals(time: &[f64], signals: &Signals, name: &str) -> ScenarioMe
 }
 
 /// `v` with 4 significant digits and a signed two-digit exponent, as in `3.037e-02`.
-fn scientific(v: f64) -> String {
+pub(crate) fn scientific(v: f64) -> String {
     let text = format!("{v:.3e}");
     match text.split_once('e') {
         Some((mantissa, exponent)) => {
@@ -573,10 +573,33 @@ pub fn format_table(rows: &[ScenarioMetrics]) -> String {
 /// Each CSV is one run, named by its file stem. With `plots`, `<stem>.png` is written beside
 /// each CSV ([`crate::plot::plot_scenario`]), and the returned text ends with one
 /// `plot: PATH` line per file. The font that plots need is checked before any file is read.
+///
+/// A sweep table (header `run,grid,sample,status,error,...`) gets the report of
+/// [`crate::sweep_report`] instead: per grid point, the counts by status and each metric's
+/// median, 95th percentile and maximum (and, with `plots`, one PNG per metric).
 pub fn report(csv_paths: &[PathBuf], plots: bool) -> Result<String, String> {
     if csv_paths.is_empty() {
         return Err("report: no CSV files given".to_string());
     }
+    let (sweeps, runs) = crate::sweep_report::partition(csv_paths);
+    let mut out = String::new();
+    for (i, path) in sweeps.iter().enumerate() {
+        if i > 0 {
+            out.push('\n');
+        }
+        out.push_str(&crate::sweep_report::report(path, plots)?);
+    }
+    if !runs.is_empty() {
+        if !out.is_empty() {
+            out.push('\n');
+        }
+        out.push_str(&report_runs(&runs, plots)?);
+    }
+    Ok(out)
+}
+
+/// The summary table of result files of single runs.
+fn report_runs(csv_paths: &[PathBuf], plots: bool) -> Result<String, String> {
     if plots {
         crate::plot::ensure_font()?;
     }

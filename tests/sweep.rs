@@ -693,6 +693,90 @@ seed = 3
     assert!(refused > 0 && fine > 0, "{refused} refused, {fine} ok");
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains(&format!("{refused} refused")), "{err}");
+    // The report of the table counts them per grid point (here the one point 0).
+    let o = rise_cosim(&["report", s(&out)]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        text.contains("grid axes: none; sampled: plant.m[1]"),
+        "{text}"
+    );
+    let counts: Vec<&str> = text
+        .lines()
+        .find(|l| l.starts_with("0 "))
+        .expect("the counts of grid point 0")
+        .split_whitespace()
+        .collect();
+    assert_eq!(
+        counts,
+        ["0", "12", &fine.to_string(), &refused.to_string(), "0"]
+    );
+}
+
+/// Parses the report's `grid n median p95 max` rows of one metric.
+fn metric_rows(text: &str, metric: &str) -> Vec<Vec<String>> {
+    let mut lines = text
+        .lines()
+        .skip_while(|l| !l.starts_with(&format!("{metric} (")));
+    lines.next().expect("the metric's block");
+    lines.next().expect("its header");
+    lines
+        .take_while(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+        .map(|l| l.split_whitespace().map(str::to_owned).collect())
+        .collect()
+}
+
+#[test]
+fn the_report_of_a_sweep_table_gives_counts_quantiles_and_plots() {
+    let scratch = support::Scratch::new();
+    support::fake_fmu(scratch.path());
+    let spec = write(
+        scratch.path(),
+        "fake.toml",
+        r#"system = "Fake.fmu"
+stop_time = 1.0
+step = 0.125
+samples = 5
+seed = 2
+[grid]
+"Fake.k" = [1, 2]
+[sample]
+"Fake.end_time" = { uniform = [0.2, 0.8] }
+[metrics]
+final_x = "final(Fake.x)"
+"#,
+    );
+    let out = scratch.path().join("fake.csv");
+    ok(&sweep(&spec, &out, &[]));
+    let table = rows(&out);
+    let o = rise_cosim(&["report", s(&out), "--plots"]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        text.contains("grid axes: Fake.k; sampled: Fake.end_time"),
+        "{text}"
+    );
+    let stats = metric_rows(&text, "final_x");
+    assert_eq!(stats.len(), 2, "{text}");
+    for (g, row) in stats.iter().enumerate() {
+        let mut v: Vec<f64> = table
+            .values()
+            .filter(|r| r["grid"] == g.to_string())
+            .map(|r| r["final_x"].parse().expect("number"))
+            .collect();
+        v.sort_by(f64::total_cmp);
+        // median = the 3rd of 5; p95 = v[3] + 0.8·(v[4] − v[3]); max = v[4].
+        let want = [v[2], v[3] + 0.8 * (v[4] - v[3]), v[4]];
+        assert_eq!(row[..2], [g.to_string(), "5".to_owned()]);
+        for (cell, want) in row[2..].iter().zip(want) {
+            let got: f64 = cell.parse().expect("number");
+            assert!((got - want).abs() <= 5e-4 * want.abs(), "{cell} vs {want}");
+        }
+    }
+    let png = scratch.path().join("fake-final_x.png");
+    assert!(text.contains(&format!("plot: {}", png.display())), "{text}");
+    let bytes = fs::read(&png).expect("png");
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
 }
 
 // ----- the paper's metrics against report --json --------------------------------------------

@@ -412,6 +412,16 @@ impl<'a> Plan<'a> {
         let mut names: Vec<&str> = table::FIXED_COLUMNS.to_vec();
         names.extend(variables.iter().map(String::as_str));
         for name in metrics.iter().flat_map(|m| &m.names) {
+            if name.contains('.') || name.trim().is_empty() {
+                return Err(spec_error(
+                    &spec,
+                    line_of_metric(name),
+                    format!(
+                        "metric `{name}`: a metric's name must be non-empty and have no `.` \
+                         (the table tells variables, instance.variable, from metrics by it)"
+                    ),
+                ));
+            }
             if names.contains(&name.as_str()) {
                 return Err(spec_error(
                     &spec,

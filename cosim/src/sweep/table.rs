@@ -64,6 +64,31 @@ fn field_count(line: &str) -> Option<usize> {
     (!quoted).then_some(count)
 }
 
+/// The fields of one CSV line (RFC 4180 quotes undone).
+pub fn split_fields(line: &str) -> Vec<String> {
+    let mut out = vec![String::new()];
+    let mut quoted = false;
+    let mut chars = line.trim_end_matches(['\n', '\r']).chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' if quoted && chars.peek() == Some(&'"') => {
+                chars.next();
+                if let Some(f) = out.last_mut() {
+                    f.push('"');
+                }
+            }
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(String::new()),
+            c => {
+                if let Some(f) = out.last_mut() {
+                    f.push(c);
+                }
+            }
+        }
+    }
+    out
+}
+
 /// A sweep table read back.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TableFile {
@@ -279,6 +304,7 @@ mod tests {
         push_field("a,b \"c\"", &mut s);
         assert_eq!(s, "\"a,b \"\"c\"\"\"");
         assert_eq!(field_count("1,\"x,y\",3"), Some(3));
+        assert_eq!(split_fields("1,\"x,\"\"y\",3\n"), ["1", "x,\"y", "3"]);
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join("t.csv");
         let h = header(&["p.x[1,2]".to_owned()], &["m".to_owned()]);

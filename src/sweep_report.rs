@@ -1,0 +1,516 @@
+//! `rise-cosim report runs.csv [--plots]` on a sweep table (design contract §7): per grid
+//! point, the run counts by status and each metric's median, 95th percentile and maximum;
+//! PNG plots of each metric per grid point and against each sampled variable.
+//!
+//! # Reading the table
+//!
+//! The columns after `run,grid,sample,status,error` are the variables (`instance.variable`,
+//! with a dot) and then the metrics (names without a dot, which `cosim::sweep` enforces).
+//! A variable that has one value within each grid point and several across them is a grid
+//! axis; one with several values within a grid point is sampled; the others are `[set]`.
+//! Statistics are over the `ok` runs whose metric is finite; the percentiles interpolate
+//! linearly between order statistics (numpy's default): with the n values sorted, the
+//! p-quantile is at position p·(n − 1).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::report::scientific;
+
+/// Whether a CSV is a sweep table (by its header).
+pub fn is_sweep_table(path: &Path) -> bool {
+    use std::io::BufRead as _;
+    let Ok(file) = std::fs::File::open(path) else {
+        return false;
+    };
+    let mut first = String::new();
+    let _ = std::io::BufReader::new(file).read_line(&mut first);
+    first.starts_with("run,grid,sample,status,error")
+}
+
+/// A sweep table in memory.
+#[derive(Debug, Clone)]
+pub struct SweepTable {
+    /// The variable columns, in table order.
+    pub variables: Vec<String>,
+    /// The metric columns, in table order.
+    pub metrics: Vec<String>,
+    /// The rows in run order.
+    pub rows: Vec<SweepRow>,
+}
+
+/// One run.
+#[derive(Debug, Clone)]
+pub struct SweepRow {
+    /// r.
+    pub run: u64,
+    /// g.
+    pub grid: u64,
+    /// s.
+    pub sample: u64,
+    /// ok, refused, failed.
+    pub status: String,
+    /// The variables' values, as text.
+    pub variables: Vec<String>,
+    /// The metrics (NaN where empty).
+    pub metrics: Vec<f64>,
+}
+
+impl SweepTable {
+    /// Reads a sweep table (complete rows; a torn last line is left out).
+    pub fn read(path: &Path) -> Result<SweepTable, String> {
+        let file = cosim::sweep::read_table(path).map_err(|e| e.to_string())?;
+        let names = cosim::sweep::table::split_fields(&file.header);
+        let rest = &names[cosim::sweep::table::FIXED_COLUMNS.len()..];
+        let split = rest
+            .iter()
+            .position(|n| !n.contains('.'))
+            .unwrap_or(rest.len());
+        let (variables, metrics) = (rest[..split].to_vec(), rest[split..].to_vec());
+        let mut rows = Vec::with_capacity(file.rows.len());
+        for line in file.rows.values() {
+            let f = cosim::sweep::table::split_fields(line);
+            let number = |i: usize| -> Result<u64, String> {
+                f[i].parse()
+                    .map_err(|_| format!("{}: `{}` is not a whole number", path.display(), f[i]))
+            };
+            rows.push(SweepRow {
+                run: number(0)?,
+                grid: number(1)?,
+                sample: number(2)?,
+                status: f[3].clone(),
+                variables: f[5..5 + variables.len()].to_vec(),
+                metrics: f[5 + variables.len()..]
+                    .iter()
+                    .map(|x| x.parse().unwrap_or(f64::NAN))
+                    .collect(),
+            });
+        }
+        if rows.is_empty() {
+            return Err(format!("{}: the sweep table has no rows", path.display()));
+        }
+        Ok(SweepTable {
+            variables,
+            metrics,
+            rows,
+        })
+    }
+
+    /// The rows of each grid point.
+    pub fn by_grid(&self) -> BTreeMap<u64, Vec<&SweepRow>> {
+        let mut out: BTreeMap<u64, Vec<&SweepRow>> = BTreeMap::new();
+        for r in &self.rows {
+            out.entry(r.grid).or_default().push(r);
+        }
+        out
+    }
+
+    /// The roles of the variables: (grid axes, sampled), as indices.
+    pub fn roles(&self) -> (Vec<usize>, Vec<usize>) {
+        let groups = self.by_grid();
+        let (mut axes, mut sampled) = (Vec::new(), Vec::new());
+        for j in 0..self.variables.len() {
+            let within = groups
+                .values()
+                .any(|rows| rows.iter().any(|r| r.variables[j] != rows[0].variables[j]));
+            let first = &self.rows[0].variables[j];
+            let across = self.rows.iter().any(|r| r.variables[j] != *first);
+            if within {
+                sampled.push(j);
+            } else if across {
+                axes.push(j);
+            }
+        }
+        (axes, sampled)
+    }
+}
+
+/// The p-quantile of sorted values (linear interpolation), NaN for none.
+pub fn quantile(sorted: &[f64], p: f64) -> f64 {
+    match sorted.len() {
+        0 => f64::NAN,
+        1 => sorted[0],
+        n => {
+            let pos = p * (n - 1) as f64;
+            let i = pos.floor() as usize;
+            let frac = pos - i as f64;
+            if i + 1 >= n {
+                sorted[n - 1]
+            } else {
+                sorted[i] + frac * (sorted[i + 1] - sorted[i])
+            }
+        }
+    }
+}
+
+/// The finite values of metric `m` over the ok runs of `rows`, sorted.
+fn values(rows: &[&SweepRow], m: usize) -> Vec<f64> {
+    let mut v: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.status == "ok")
+        .map(|r| r.metrics[m])
+        .filter(|x| x.is_finite())
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+fn cell(x: f64) -> String {
+    if x.is_finite() {
+        scientific(x)
+    } else {
+        "-".to_owned()
+    }
+}
+
+/// Left-aligned first columns, right-aligned numbers.
+fn format_rows(header: &[String], body: &[Vec<String>], left: usize, out: &mut String) {
+    let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
+    for row in body {
+        for (w, c) in widths.iter_mut().zip(row) {
+            *w = (*w).max(c.chars().count());
+        }
+    }
+    for row in std::iter::once(header).chain(body.iter().map(Vec::as_slice)) {
+        let mut line = String::new();
+        for (j, c) in row.iter().enumerate() {
+            if j > 0 {
+                line.push_str("  ");
+            }
+            if j < left {
+                let _ = write!(line, "{c:<w$}", w = widths[j]);
+            } else {
+                let _ = write!(line, "{c:>w$}", w = widths[j]);
+            }
+        }
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+}
+
+/// The text report of a sweep table.
+pub fn format_report(path: &Path, t: &SweepTable) -> String {
+    let groups = t.by_grid();
+    let (axes, sampled) = t.roles();
+    let mut out = String::new();
+    let samples = groups.values().map(Vec::len).max().unwrap_or(0);
+    let _ = writeln!(
+        out,
+        "sweep table {}: {} runs at {} grid points (up to {samples} samples each)",
+        path.display(),
+        t.rows.len(),
+        groups.len()
+    );
+    let names = |idx: &[usize]| {
+        if idx.is_empty() {
+            "none".to_owned()
+        } else {
+            idx.iter()
+                .map(|&j| t.variables[j].as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    };
+    let _ = writeln!(
+        out,
+        "grid axes: {}; sampled: {}",
+        names(&axes),
+        names(&sampled)
+    );
+    out.push('\n');
+    let mut header: Vec<String> = vec!["grid".to_owned()];
+    header.extend(axes.iter().map(|&j| t.variables[j].clone()));
+    let left = header.len();
+    header.extend(["runs", "ok", "refused", "failed"].map(str::to_owned));
+    let body: Vec<Vec<String>> = groups
+        .iter()
+        .map(|(g, rows)| {
+            let count = |s: &str| rows.iter().filter(|r| r.status == s).count().to_string();
+            let mut row = vec![g.to_string()];
+            row.extend(axes.iter().map(|&j| rows[0].variables[j].clone()));
+            row.extend([
+                rows.len().to_string(),
+                count("ok"),
+                count("refused"),
+                count("failed"),
+            ]);
+            row
+        })
+        .collect();
+    format_rows(&header, &body, left, &mut out);
+    for (m, name) in t.metrics.iter().enumerate() {
+        out.push('\n');
+        let _ = writeln!(out, "{name} (over the ok runs with a finite value)");
+        let header: Vec<String> = ["grid", "n", "median", "p95", "max"]
+            .map(str::to_owned)
+            .to_vec();
+        let body: Vec<Vec<String>> = groups
+            .iter()
+            .map(|(g, rows)| {
+                let v = values(rows, m);
+                vec![
+                    g.to_string(),
+                    v.len().to_string(),
+                    cell(quantile(&v, 0.5)),
+                    cell(quantile(&v, 0.95)),
+                    cell(v.last().copied().unwrap_or(f64::NAN)),
+                ]
+            })
+            .collect();
+        format_rows(&header, &body, 1, &mut out);
+    }
+    out
+}
+
+/// `rise-cosim report` on one sweep table; with `plots`, `<stem>-<metric>.png` beside it
+/// for each metric, whose paths end the text as `plot: PATH` lines.
+pub fn report(path: &Path, plots: bool) -> Result<String, String> {
+    let t = SweepTable::read(path)?;
+    let mut out = format_report(path, &t);
+    if plots {
+        crate::plot::ensure_font()?;
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "sweep".to_owned());
+        out.push('\n');
+        for (m, name) in t.metrics.iter().enumerate() {
+            let png = path.with_file_name(format!("{stem}-{name}.png"));
+            plot_metric(&t, m, &png)?;
+            let _ = writeln!(out, "plot: {}", png.display());
+        }
+    }
+    Ok(out)
+}
+
+/// Colours of grid points (cycled).
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+/// The y axis of a metric: log when every value is positive and they span more than two
+/// decades.
+fn y_axis(v: &[f64]) -> (f64, f64, bool) {
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    if lo > hi {
+        return (0.0, 1.0, false);
+    }
+    if lo > 0.0 && hi / lo > 100.0 {
+        return (lo / 1.5, hi * 1.5, true);
+    }
+    let pad = if hi > lo {
+        0.06 * (hi - lo)
+    } else {
+        0.1 * lo.abs().max(1e-12)
+    };
+    (lo - pad, hi + pad, false)
+}
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+/// One PNG per metric: a strip plot per grid point on top, then one scatter panel per
+/// sampled variable, coloured by grid point.
+fn plot_metric(t: &SweepTable, m: usize, png: &Path) -> Result<(), String> {
+    let (_, sampled) = t.roles();
+    let root = BitMapBackend::new(png, (1600, 1200)).into_drawing_area();
+    let fail = |e: String| format!("{}: cannot draw the plot: {e}", png.display());
+    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    let body = root
+        .titled(
+            &format!(
+                "{}: per grid point and against the sampled variables",
+                t.metrics[m]
+            ),
+            ("sans-serif", 30).into_font().style(FontStyle::Bold),
+        )
+        .map_err(|e| fail(e.to_string()))?;
+    let (top, bottom) = body.split_vertically(if sampled.is_empty() { 1130 } else { 560 });
+    strip(t, m, &top).map_err(fail)?;
+    if !sampled.is_empty() {
+        let panels = bottom.split_evenly((1, sampled.len()));
+        for (area, &j) in panels.iter().zip(&sampled) {
+            scatter(t, m, j, area).map_err(fail)?;
+        }
+    }
+    root.present()
+        .map_err(|e| format!("cannot write {}: {e}", png.display()))
+}
+
+fn ok_points(t: &SweepTable, m: usize) -> Vec<&SweepRow> {
+    t.rows
+        .iter()
+        .filter(|r| r.status == "ok" && r.metrics[m].is_finite())
+        .collect()
+}
+
+fn strip(t: &SweepTable, m: usize, area: &Area<'_>) -> Result<(), String> {
+    let points = ok_points(t, m);
+    let values: Vec<f64> = points.iter().map(|r| r.metrics[m]).collect();
+    let (lo, hi, log) = y_axis(&values);
+    let groups = t.by_grid();
+    let g_max = groups.keys().last().copied().unwrap_or(0) as f64;
+    let samples = groups.values().map(Vec::len).max().unwrap_or(1).max(1) as f64;
+    let x = |r: &SweepRow| r.grid as f64 + 0.6 * (r.sample as f64 / samples - 0.5);
+    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+    let caption = format!("{} per grid point (ok runs)", t.metrics[m]);
+    let x_range = -0.6..g_max + 0.6;
+    macro_rules! draw_on {
+        ($chart:expr) => {{
+            let mut chart = $chart;
+            chart
+                .configure_mesh()
+                .x_desc("grid point")
+                .y_desc(t.metrics[m].as_str())
+                .axis_desc_style(("sans-serif", 20))
+                .label_style(("sans-serif", 17))
+                .x_labels((g_max as usize + 1).min(40))
+                .x_label_formatter(&|v| {
+                    if (v - v.round()).abs() < 1e-9 && *v >= 0.0 {
+                        format!("{}", v.round() as i64)
+                    } else {
+                        String::new()
+                    }
+                })
+                .y_label_formatter(&|v| scientific(*v))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+                .map_err(e)?;
+            chart
+                .draw_series(points.iter().map(|r| {
+                    let c = COLOURS[r.grid as usize % COLOURS.len()];
+                    Circle::new((x(r), r.metrics[m]), 3, c.mix(0.6).filled())
+                }))
+                .map_err(e)?;
+            // The median of each grid point as a bar.
+            for (g, rows) in &groups {
+                let v = values_of(rows, m);
+                let med = quantile(&v, 0.5);
+                if med.is_finite() {
+                    let g = *g as f64;
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(
+                            vec![(g - 0.35, med), (g + 0.35, med)],
+                            BLACK.stroke_width(3),
+                        )))
+                        .map_err(e)?;
+                }
+            }
+        }};
+    }
+    let mut b = ChartBuilder::on(area);
+    b.caption(caption.as_str(), ("sans-serif", 22))
+        .margin(12)
+        .margin_right(36)
+        .x_label_area_size(48)
+        .y_label_area_size(110);
+    if log {
+        draw_on!(
+            b.build_cartesian_2d(x_range, (lo..hi).log_scale())
+                .map_err(e)?
+        );
+    } else {
+        draw_on!(b.build_cartesian_2d(x_range, lo..hi).map_err(e)?);
+    }
+    Ok(())
+}
+
+fn values_of(rows: &[&SweepRow], m: usize) -> Vec<f64> {
+    values(rows, m)
+}
+
+fn scatter(t: &SweepTable, m: usize, j: usize, area: &Area<'_>) -> Result<(), String> {
+    let points: Vec<(f64, f64, u64)> = ok_points(t, m)
+        .iter()
+        .filter_map(|r| Some((r.variables[j].parse::<f64>().ok()?, r.metrics[m], r.grid)))
+        .collect();
+    let ys: Vec<f64> = points.iter().map(|p| p.1).collect();
+    let (lo, hi, log) = y_axis(&ys);
+    let (x0, x1) = points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.0), b.max(p.0))
+        });
+    let (x0, x1) = if x0 < x1 {
+        let pad = 0.04 * (x1 - x0);
+        (x0 - pad, x1 + pad)
+    } else if x0.is_finite() {
+        (x0 - 1.0, x0 + 1.0)
+    } else {
+        (0.0, 1.0)
+    };
+    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+    let caption = format!("against {} (colour: grid point)", t.variables[j]);
+    macro_rules! draw_on {
+        ($chart:expr) => {{
+            let mut chart = $chart;
+            chart
+                .configure_mesh()
+                .x_desc(t.variables[j].as_str())
+                .y_desc(t.metrics[m].as_str())
+                .axis_desc_style(("sans-serif", 18))
+                .label_style(("sans-serif", 15))
+                .x_labels(5)
+                .x_label_formatter(&|v| scientific(*v))
+                .y_label_formatter(&|v| scientific(*v))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+                .map_err(e)?;
+            chart
+                .draw_series(points.iter().map(|&(x, y, g)| {
+                    let c = COLOURS[g as usize % COLOURS.len()];
+                    Circle::new((x, y), 3, c.mix(0.6).filled())
+                }))
+                .map_err(e)?;
+        }};
+    }
+    let mut b = ChartBuilder::on(area);
+    b.caption(caption.as_str(), ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(44)
+        .y_label_area_size(100);
+    if log {
+        draw_on!(
+            b.build_cartesian_2d(x0..x1, (lo..hi).log_scale())
+                .map_err(e)?
+        );
+    } else {
+        draw_on!(b.build_cartesian_2d(x0..x1, lo..hi).map_err(e)?);
+    }
+    Ok(())
+}
+
+/// The sweep tables among `paths`, and the others.
+pub fn partition(paths: &[PathBuf]) -> (Vec<PathBuf>, Vec<PathBuf>) {
+    paths.iter().cloned().partition(|p| is_sweep_table(p))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_interpolate() {
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(quantile(&v, 0.5), 3.0);
+        assert_eq!(quantile(&v, 0.95), 4.8);
+        assert_eq!(quantile(&v, 1.0), 5.0);
+        assert!(quantile(&[], 0.5).is_nan());
+        assert_eq!(quantile(&[7.0], 0.95), 7.0);
+    }
+}
