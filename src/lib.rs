@@ -9,4 +9,5 @@ pub mod plot;
 pub mod report;
 pub mod scenarios;
 pub mod settings;
+pub mod sweep_certificate;
 pub mod sweep_report;

@@ -105,6 +105,13 @@ pub struct SweepArgs {
     /// they are dropped by default. Errors are in each run's `error` field either way.
     #[arg(long)]
     fmu_warnings: bool,
+    /// Add Proposition 1's certificate of each run, with that run's own plant,
+    /// disturbance, reference and gains: cert_global (over the whole torus), cert_box (over
+    /// the box |q_i| <= q_extent the run stayed in), q_extent; 1 certified, 0 not, NaN for
+    /// the sliding-mode law, which Proposition 1 does not cover. About 30 ms per run.
+    /// Needs the closed loop's plant and controller.
+    #[arg(long)]
+    certificate: bool,
     /// No progress line and no summary.
     #[arg(long, short)]
     quiet: bool,
@@ -197,26 +204,40 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
         },
         None => Baseline::default(),
     };
-    let metrics: Vec<Metric> = match &spec.metrics {
+    let names: Vec<String> = system
+        .components()
+        .iter()
+        .enumerate()
+        .flat_map(|(ci, c)| (0..c.model().model_variables.len()).map(move |vi| (ci, vi)))
+        .map(|(component, variable)| {
+            system.variable_name(cosim::system::VarRef {
+                component,
+                variable,
+            })
+        })
+        .collect();
+    let mut metrics: Vec<Metric> = match &spec.metrics {
         Some(entries) => entries.iter().map(Metric::expression).collect(),
-        None => {
-            let names: Vec<String> = system
-                .components()
-                .iter()
-                .enumerate()
-                .flat_map(|(ci, c)| (0..c.model().model_variables.len()).map(move |vi| (ci, vi)))
-                .map(|(component, variable)| {
-                    system.variable_name(cosim::system::VarRef {
-                        component,
-                        variable,
-                    })
-                })
-                .collect();
-            paper_sweep_metric(names.iter().map(String::as_str))
-                .into_iter()
-                .collect()
-        }
+        None => paper_sweep_metric(names.iter().map(String::as_str))
+            .into_iter()
+            .collect(),
     };
+    if args.certificate {
+        let certificate = rise_cosim::sweep_certificate::certificate_metric(
+            names.iter().map(String::as_str),
+        )
+        .ok_or_else(|| {
+            Failure::new(
+                Exit::Load,
+                format!(
+                    "--certificate: {} is not the closed loop (it needs the plant's and the \
+                     controller's parameters, instances `plant` and `controller`)",
+                    spec.system.display()
+                ),
+            )
+        })?;
+        metrics.push(certificate);
+    }
     let plan = Plan::new(&system, spec, baseline, metrics)?;
     let jobs = args.jobs.map(|j| j as usize).unwrap_or_else(|| {
         std::thread::available_parallelism()

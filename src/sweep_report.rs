@@ -328,7 +328,14 @@ type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 /// sampled variable, coloured by grid point.
 fn plot_metric(t: &SweepTable, m: usize, png: &Path) -> Result<(), String> {
     let (_, sampled) = t.roles();
-    let root = BitMapBackend::new(png, (1600, 1200)).into_drawing_area();
+    const COLUMNS: usize = 6;
+    let rows = sampled.len().div_ceil(COLUMNS);
+    let height = if rows <= 1 {
+        1200
+    } else {
+        600 + 340 * rows as u32
+    };
+    let root = BitMapBackend::new(png, (1600, height)).into_drawing_area();
     let fail = |e: String| format!("{}: cannot draw the plot: {e}", png.display());
     root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
     let body = root
@@ -343,7 +350,8 @@ fn plot_metric(t: &SweepTable, m: usize, png: &Path) -> Result<(), String> {
     let (top, bottom) = body.split_vertically(if sampled.is_empty() { 1130 } else { 560 });
     strip(t, m, &top).map_err(fail)?;
     if !sampled.is_empty() {
-        let panels = bottom.split_evenly((1, sampled.len()));
+        let columns = if rows <= 1 { sampled.len() } else { COLUMNS };
+        let panels = bottom.split_evenly((rows.max(1), columns));
         for (area, &j) in panels.iter().zip(&sampled) {
             scatter(t, m, j, area).map_err(fail)?;
         }

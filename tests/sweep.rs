@@ -964,3 +964,68 @@ fn a_reset_master_runs_as_a_new_one() {
     assert_eq!(third, first);
     assert_ne!(first, second);
 }
+
+// ----- the certificate of each run ----------------------------------------------------------
+
+#[test]
+fn certificate_columns_agree_with_gains_json() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let ssp = closed_loop();
+    let mut tables = Vec::new();
+    for (name, ki) in [("paper", 30), ("strong", 120)] {
+        let spec = write(
+            dir.path(),
+            &format!("{name}.toml"),
+            &format!(
+                "system = \"{}\"\nscenario = \"fig2-rise\"\nstop_time = 2.0\n[set]\n\
+                 \"controller.K_I[1]\" = {ki}\n\"controller.K_I[2]\" = {ki}\n\
+                 \"controller.K_I[3]\" = {ki}\n[grid]\n\"controller.law\" = [\"RISE\", \"SlidingMode\"]\n",
+                s(&ssp)
+            ),
+        );
+        let out = dir.path().join(format!("{name}.csv"));
+        ok(&sweep(&spec, &out, &["--certificate"]));
+        tables.push((ki, rows(&out)));
+    }
+    for (ki, table) in &tables {
+        let rise = &table[&0];
+        // The run's own box: it starts at q0[1] = 0.6 and stays below.
+        let extent: f64 = rise["q_extent"].parse().expect("number");
+        assert!((0.6..0.7).contains(&extent), "{extent}");
+        let mut args: Vec<String> = ["gains", "--scenario", "fig2-rise", "--json"]
+            .iter()
+            .map(|a| a.to_string())
+            .collect();
+        for i in 1..=3 {
+            args.push("--set".to_owned());
+            args.push(format!("controller.K_I[{i}]={ki}"));
+        }
+        let holds = |args: &[String]| -> bool {
+            let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+            let o = rise_cosim(&refs);
+            ok(&o);
+            // The verdict is the top-level line (each condition has its own "holds" too).
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .any(|l| l.trim() == "\"holds\": true,")
+        };
+        let global = holds(&args);
+        args.extend(["--q-box".to_owned(), rise["q_extent"].clone()]);
+        let in_box = holds(&args);
+        assert_eq!(rise["cert_global"], if global { "1.0" } else { "0.0" });
+        assert_eq!(rise["cert_box"], if in_box { "1.0" } else { "0.0" });
+        // Proposition 1 says nothing of sliding mode.
+        assert_eq!(table[&1]["cert_global"], "NaN");
+        assert_eq!(table[&1]["cert_box"], "NaN");
+    }
+    // The paper's K_I = 30 is not certified for its own initial state; K_I = 120 is, in the box.
+    assert_eq!(tables[0].1[&0]["cert_box"], "0.0");
+    assert_eq!(tables[1].1[&0]["cert_box"], "1.0");
+    // A system that is not the closed loop is refused.
+    let scratch = support::Scratch::new();
+    support::fake_fmu(scratch.path());
+    let spec = write(scratch.path(), "f.toml", "system = \"Fake.fmu\"\n");
+    let o = sweep(&spec, &scratch.path().join("f.csv"), &["--certificate"]);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--certificate"));
+}

@@ -726,8 +726,7 @@ impl<'a> Plan<'a> {
         file.sync_data().map_err(io("write"))?;
         drop(file);
         if counts.done == counts.total {
-            let t = read_table(output)?;
-            table::write_sorted(output, &t.header, &t.rows)?;
+            table::sort_file(output)?;
         }
         Ok(Summary {
             progress: counts,

@@ -215,6 +215,76 @@ pub fn write_sorted(path: &Path, header: &str, rows: &BTreeMap<u64, String>) -> 
     Ok(())
 }
 
+/// Rewrites a table in run order, through a temporary file renamed into place, holding only
+/// an index of the rows in memory (16 bytes a row, and one row at a time), so that the
+/// memory of a sweep stays flat whatever its length. The rows must be complete lines.
+pub fn sort_file(path: &Path) -> Result<(), Error> {
+    use std::io::{BufRead, BufReader, BufWriter, Read, Seek, SeekFrom};
+    let io = |action: &'static str, p: &Path| {
+        let p = p.to_path_buf();
+        move |source| Error::Io {
+            action,
+            path: p,
+            source,
+        }
+    };
+    let mut reader = BufReader::new(File::open(path).map_err(io("open", path))?);
+    let mut line = Vec::new();
+    reader
+        .read_until(b'\n', &mut line)
+        .map_err(io("read", path))?;
+    let header = std::mem::take(&mut line);
+    let mut index: Vec<(u64, u64, u32)> = Vec::new();
+    let mut offset = header.len() as u64;
+    let mut sorted = true;
+    loop {
+        line.clear();
+        let n = reader
+            .read_until(b'\n', &mut line)
+            .map_err(io("read", path))?;
+        if n == 0 {
+            break;
+        }
+        let id_end = line.iter().position(|&b| b == b',').unwrap_or(line.len());
+        let id: u64 = std::str::from_utf8(&line[..id_end])
+            .ok()
+            .and_then(|t| t.parse().ok())
+            .ok_or_else(|| Error::Sweep {
+                file: path.to_path_buf(),
+                line: Some(index.len() + 2),
+                message: "a row without a run id".to_owned(),
+            })?;
+        sorted &= index.last().is_none_or(|&(last, _, _)| last < id);
+        index.push((id, offset, n as u32));
+        offset += n as u64;
+    }
+    if sorted {
+        return Ok(());
+    }
+    index.sort_unstable();
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".sorting");
+    let temp = path.with_file_name(name);
+    let mut source = File::open(path).map_err(io("open", path))?;
+    let mut out = BufWriter::new(File::create(&temp).map_err(io("create", &temp))?);
+    out.write_all(&header).map_err(io("write", &temp))?;
+    for (_, offset, len) in index {
+        line.resize(len as usize, 0);
+        source
+            .seek(SeekFrom::Start(offset))
+            .and_then(|_| source.read_exact(&mut line))
+            .map_err(io("read", path))?;
+        out.write_all(&line).map_err(io("write", &temp))?;
+    }
+    let file = out
+        .into_inner()
+        .map_err(|e| io("write", &temp)(e.into_error()))?;
+    file.sync_all().map_err(io("write", &temp))?;
+    drop(file);
+    fs::rename(&temp, path).map_err(io("replace", path))?;
+    Ok(())
+}
+
 /// Merges sweep tables (shards) into one sorted by run id. Every input must have the same
 /// header and no torn line; a run in several inputs must have the same row in each.
 pub fn merge(inputs: &[PathBuf], output: &Path) -> Result<MergeReport, Error> {
@@ -320,6 +390,16 @@ mod tests {
         assert_eq!(
             t.complete_len as usize,
             fs::read(&path).expect("r").len() - 7
+        );
+        fs::write(
+            &path,
+            format!("{h}10,0,1,ok,,2.0,3.0\n2,0,0,ok,,1.0,2.0\n3,0,0,ok,,1.0,2.0\n"),
+        )
+        .expect("w");
+        sort_file(&path).expect("sort");
+        assert_eq!(
+            fs::read_to_string(&path).expect("r"),
+            format!("{h}2,0,0,ok,,1.0,2.0\n3,0,0,ok,,1.0,2.0\n10,0,1,ok,,2.0,3.0\n")
         );
         fs::write(&path, format!("{h}1,0,1,ok,,2.0\n")).expect("w");
         let e = read_table(&path).expect_err("short row");
