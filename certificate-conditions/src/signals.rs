@@ -11,8 +11,10 @@
 //! arbitrarily close to any alignment (Kronecker) if the frequencies are rationally
 //! independent, and the supremum is `Σ_i a_i`: that value is then returned, which is an upper
 //! bound in every case, so the certificate stays valid.
+//!
+//! Plant-free: `f(t)` of (16) and its true maxima, which need the plant's `g(q)`, are in
+//! `rise_certificate::signals`.
 
-use pendulum_plant::physics::{Disturbance, PlantParams};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// `x_i(t) = amp_i sin(omega_i t + phase_i)` per joint.
@@ -73,21 +75,11 @@ impl Sinusoids {
     }
 
     /// Frequencies of the components that move.
-    fn active(&self) -> Vec<f64> {
+    pub fn active(&self) -> Vec<f64> {
         (0..3)
             .filter(|&i| self.amp[i] != 0.0 && self.omega[i] != 0.0)
             .map(|i| self.omega[i].abs())
             .collect()
-    }
-}
-
-impl From<&Disturbance> for Sinusoids {
-    fn from(d: &Disturbance) -> Self {
-        Sinusoids {
-            amp: d.amp,
-            omega: d.omega,
-            phase: d.phase,
-        }
     }
 }
 
@@ -212,7 +204,8 @@ pub enum Reference {
 }
 
 impl Reference {
-    fn sinusoids(&self) -> Sinusoids {
+    /// The reference as sinusoids (all amplitudes zero for [`Reference::Zero`]).
+    pub fn sinusoids(&self) -> Sinusoids {
         match self {
             Reference::Zero => Sinusoids {
                 amp: [0.0; 3],
@@ -233,101 +226,39 @@ impl Reference {
     }
 }
 
-/// The signal norms that enter (48), (49) and `k̄_g2`.
+/// The signal norms that enter (48), (49) and `k̄_g2`: the reference's, and the disturbance's
+/// derivative bounds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SignalNorms {
     /// `‖q̇_d‖_M` (Euclidean).
     pub qd_dot_m: f64,
     /// `‖q_d^{(k)}‖_1M`, `k = 0..=4`.
     pub qd_1m: [f64; 5],
-    /// `‖d^{(k)}‖_1M`, `k = 0..=2`.
-    pub d_1m: [f64; 3],
+    /// `‖ḋ‖_1M`, in (48).
+    pub d_dot_1m: f64,
+    /// `‖d̈‖_1M`, in (49).
+    pub d_ddot_1m: f64,
 }
 
 impl SignalNorms {
-    pub fn new(reference: &Reference, dist: &Disturbance) -> Self {
+    /// The norms of the reference and of a sinusoidal disturbance `d_i = amp_i sin(ω_i t + φ_i)`.
+    pub fn new(reference: &Reference, disturbance: &Sinusoids) -> Self {
+        Self::with_disturbance_bounds(
+            reference,
+            disturbance.one_norm_max(1),
+            disturbance.one_norm_max(2),
+        )
+    }
+
+    /// The reference's norms, with the disturbance given by its bounds `‖ḋ‖_1M`, `‖d̈‖_1M`
+    /// (the controller FMU's `cert_dist_d1`, `cert_dist_d2`).
+    pub fn with_disturbance_bounds(reference: &Reference, d_dot_1m: f64, d_ddot_1m: f64) -> Self {
         let r = reference.sinusoids();
-        let d = Sinusoids::from(dist);
         SignalNorms {
             qd_dot_m: r.euclid_max(1),
             qd_1m: std::array::from_fn(|k| r.one_norm_max(k as u32)),
-            d_1m: std::array::from_fn(|k| d.one_norm_max(k as u32)),
+            d_dot_1m,
+            d_ddot_1m,
         }
     }
-}
-
-/// `ḟ(t)` and `f̈(t)` of (16), `f = d − M q̈_d − D q̇_d − g(q_d)`, differentiated by hand:
-/// `ḟ = ḋ − M q⃛_d − D q̈_d − G(q_d) q̇_d`,
-/// `f̈ = d̈ − M q_d⁽⁴⁾ − D q⃛_d − G(q_d) q̈_d − (∂G/∂q · q̇_d) q̇_d`.
-pub fn f_derivatives(
-    p: &PlantParams,
-    reference: &Reference,
-    dist: &Disturbance,
-    t: f64,
-) -> ([f64; 3], [f64; 3]) {
-    let r = reference.sinusoids();
-    let d = Sinusoids::from(dist);
-    let (j, dv) = (p.inertia(), p.d);
-    let q = r.derivative(0, t);
-    let v = r.derivative(1, t);
-    let a = r.derivative(2, t);
-    let jerk = r.derivative(3, t);
-    let snap = r.derivative(4, t);
-    let g = p.gravity_jacobian(&q);
-    let tt = p.gravity_hessian(&q);
-    let (d1, d2) = (d.derivative(1, t), d.derivative(2, t));
-    let fdot = std::array::from_fn(|i| {
-        let gv: f64 = (0..3).map(|k| g[i][k] * v[k]).sum();
-        d1[i] - j[i] * jerk[i] - dv[i] * a[i] - gv
-    });
-    let fddot = std::array::from_fn(|i| {
-        let ga: f64 = (0..3).map(|k| g[i][k] * a[k]).sum();
-        let tvv: f64 = (0..3)
-            .flat_map(|k| (0..3).map(move |l| (k, l)))
-            .map(|(k, l)| tt[i][k][l] * v[k] * v[l])
-            .sum();
-        d2[i] - j[i] * snap[i] - dv[i] * jerk[i] - ga - tvv
-    });
-    (fdot, fddot)
-}
-
-/// `f(t)` of (16) itself (for the tests' difference quotients).
-pub fn f_value(p: &PlantParams, reference: &Reference, dist: &Disturbance, t: f64) -> [f64; 3] {
-    let r = reference.sinusoids();
-    let (j, dv) = (p.inertia(), p.d);
-    let q = r.derivative(0, t);
-    let v = r.derivative(1, t);
-    let a = r.derivative(2, t);
-    let g = p.gravity(&q);
-    let d = dist.eval(t);
-    std::array::from_fn(|i| d[i] - j[i] * a[i] - dv[i] * v[i] - g[i])
-}
-
-/// The true `max_t ‖ḟ(t)‖_1` and `max_t ‖f̈(t)‖_1` over a common period of the reference and
-/// the disturbance, with the times they occur. `None` when the frequencies are not
-/// commensurate (no period to sample).
-pub fn f_true_maxima(
-    p: &PlantParams,
-    reference: &Reference,
-    dist: &Disturbance,
-) -> Option<((f64, f64), (f64, f64))> {
-    let mut freqs = reference.sinusoids().active();
-    freqs.extend(Sinusoids::from(dist).active());
-    let period = common_period(&freqs)?;
-    if period == 0.0 {
-        return Some(((0.0, 0.0), (0.0, 0.0)));
-    }
-    let w_max = freqs.iter().copied().fold(0.0, f64::max);
-    let norm1 = |x: [f64; 3]| x.iter().map(|v| v.abs()).sum::<f64>();
-    let fdot = sup_periodic(
-        &|t| norm1(f_derivatives(p, reference, dist, t).0),
-        period,
-        w_max,
-    );
-    let fddot = sup_periodic(
-        &|t| norm1(f_derivatives(p, reference, dist, t).1),
-        period,
-        w_max,
-    );
-    Some((fdot, fddot))
 }

@@ -12,6 +12,7 @@
 //! A box with `R ≥ π` is the whole torus (the functions are 2π-periodic): "global" in the
 //! sense of the paper's (5), "for all q".
 
+use certificate_conditions::PlantConstants;
 use pendulum_plant::physics::PlantParams;
 use std::f64::consts::PI;
 
@@ -35,18 +36,6 @@ impl Default for GridOptions {
     fn default() -> Self {
         GridOptions {
             points: 41,
-            starts: 4,
-        }
-    }
-}
-
-impl GridOptions {
-    /// 31 points per axis (0.21 rad over the torus): for Table I it finds the same maxima
-    /// as 41 and 61 points to 1e-12 (tested) in a fifth of the time (≈ 14 ms in a release
-    /// build), which is what the controller FMU computes at its first initialisation.
-    pub fn coarse() -> Self {
-        GridOptions {
-            points: 31,
             starts: 4,
         }
     }
@@ -248,6 +237,15 @@ impl PlantBounds {
             k_g2: (N * N) as f64 * g2.value,
             g1,
             g2,
+        }
+    }
+    /// The constants the conditions need.
+    pub fn constants(&self) -> PlantConstants {
+        PlantConstants {
+            inertia: self.inertia,
+            friction: self.friction,
+            k_g1: self.k_g1,
+            k_g2: self.k_g2,
         }
     }
 }

@@ -79,7 +79,7 @@ pub fn certificate(c: &Certificate) -> String {
         ("k_g2_argmax", extremum(&p.g2)),
         ("qd_dot_M", num(s.norms.qd_dot_m)),
         ("qd_1M", arr(&s.norms.qd_1m)),
-        ("d_1M", arr(&s.norms.d_1m)),
+        ("d_1M", arr(&c.d_1m)),
         ("fdot_bound", num(c.eval.fdot_bound)),
         ("fddot_bound", num(c.eval.fddot_bound)),
         ("fdot_bound_as_printed", num(s.fdot_bound_as_printed())),

@@ -45,7 +45,8 @@ pub fn inflate(s: &Scalars, m: f64) -> Scalars {
     t.k_g2 *= f;
     t.norms.qd_dot_m *= f;
     t.norms.qd_1m.iter_mut().for_each(|x| *x *= f);
-    t.norms.d_1m.iter_mut().for_each(|x| *x *= f);
+    t.norms.d_dot_1m *= f;
+    t.norms.d_ddot_1m *= f;
     t
 }
 

@@ -21,7 +21,8 @@ fn scalars(friction: f64) -> Scalars {
         norms: SignalNorms {
             qd_dot_m: 1.0,
             qd_1m: [1.0; 5],
-            d_1m: [0.0, 1.0, 1.0],
+            d_dot_1m: 1.0,
+            d_ddot_1m: 1.0,
         },
     }
 }

@@ -2,8 +2,10 @@
 //! the bounds (48), (49) above the true maxima.
 
 use pendulum_plant::physics::{Disturbance, PlantParams};
-use rise_certificate::signals::{common_period, f_derivatives, f_true_maxima, f_value};
-use rise_certificate::{GridOptions, PlantBounds, Reference, Scalars, SignalNorms, Sinusoids};
+use rise_certificate::signals::{
+    common_period, disturbance_sinusoids, f_derivatives, f_true_maxima, f_value, signal_norms,
+};
+use rise_certificate::{GridOptions, PlantBounds, Reference, Scalars, Sinusoids};
 use std::f64::consts::PI;
 
 fn s(amp: [f64; 3], omega: [f64; 3], phase: [f64; 3]) -> Sinusoids {
@@ -30,7 +32,7 @@ fn one_norm_maxima_are_the_true_sup_not_the_sum_of_amplitudes() {
     assert_eq!(z.one_norm_max(0), 2.0);
     // The paper's disturbance: commensurate (2, 3, 1), period 2π, below the sum 6 + 4 + 8.
     assert!((common_period(&[2.0, 3.0, 1.0]).unwrap() - 2.0 * PI).abs() < 1e-12);
-    let d = Sinusoids::from(&Disturbance::default());
+    let d = disturbance_sinusoids(&Disturbance::default());
     let sup = d.one_norm_max(0);
     assert!(sup < 18.0 && sup > 15.0, "{sup}");
     let sampled = (0..100_000)
@@ -79,7 +81,7 @@ fn bounds_48_49_lie_above_the_true_maxima() {
     let p = PlantParams::default();
     let d = Disturbance::default();
     let r = Reference::Sinusoid(Sinusoids::paper_reference());
-    let norms = SignalNorms::new(&r, &d);
+    let norms = signal_norms(&r, &d);
     assert!(
         (norms.qd_1m[1] - 2.9).abs() < 1e-9,
         "cosines all peak at t = 0: 1 + 1 + 0.9"
@@ -95,7 +97,8 @@ fn bounds_48_49_lie_above_the_true_maxima() {
                     points: 21,
                     starts: 2,
                 },
-            ),
+            )
+            .constants(),
             norms.clone(),
         );
         assert!(
@@ -106,7 +109,7 @@ fn bounds_48_49_lie_above_the_true_maxima() {
         );
     }
     // Stabilisation: f = d − g(0) so the bounds are the disturbance's norms, attained.
-    let z = SignalNorms::new(&Reference::Zero, &d);
+    let z = signal_norms(&Reference::Zero, &d);
     let ((_, a), (_, b)) = f_true_maxima(&p, &Reference::Zero, &d).unwrap();
-    assert!((a - z.d_1m[1]).abs() < 1e-9 && (b - z.d_1m[2]).abs() < 1e-9);
+    assert!((a - z.d_dot_1m).abs() < 1e-9 && (b - z.d_ddot_1m).abs() < 1e-9);
 }

@@ -575,6 +575,20 @@ fn base_unit(unit: &str) -> Option<md::BaseUnit> {
             s: -3,
             ..b
         },
+        "N.m/s2" => md::BaseUnit {
+            kg: 1,
+            m: 2,
+            s: -4,
+            ..b
+        },
+        "N.m/rad2" => md::BaseUnit {
+            kg: 1,
+            m: 2,
+            s: -2,
+            rad: -2,
+            ..b
+        },
+        "kg.m2" => md::BaseUnit { kg: 1, m: 2, ..b },
         _ => return None,
     })
 }

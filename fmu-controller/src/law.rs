@@ -59,7 +59,7 @@ impl Reference {
 
 /// The diagonal gains and α of Proposition 1 (defaults: Section IV with K_ρ = 120, Fig. 4);
 /// one type shared with the certificate that checks them.
-pub use rise_certificate::Gains;
+pub use certificate_conditions::Gains;
 
 /// q_d(t) = amp·sin(ω t + φ) per joint.
 #[derive(Clone, Copy, Debug, PartialEq)]

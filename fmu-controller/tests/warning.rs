@@ -214,3 +214,92 @@ fn strict_certificate_accepts_certified_gains() {
     c.enter_initialization_mode();
     assert_eq!(c.exit_initialization_mode(), Status::Ok, "{:?}", log.0);
 }
+
+/// The ids of the conditions the controller's warnings name.
+fn violated_ids(warnings: &[String]) -> Vec<String> {
+    warnings
+        .iter()
+        .map(|m| {
+            let at = m.find("condition (").expect("names a condition") + "condition (".len();
+            m[at..].split(')').next().unwrap().to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn the_default_warnings_are_the_full_certificates_violations_for_table_i() {
+    // The controller evaluates the conditions from its cert_* parameters only; with their
+    // defaults it names exactly the conditions the certificate computed from the plant's
+    // physics fails, tracking and stabilisation alike.
+    let w = vars();
+    for (reference_item, reference) in [
+        (
+            2,
+            rise_certificate::Reference::Sinusoid(rise_certificate::Sinusoids::paper_reference()),
+        ),
+        (1, rise_certificate::Reference::Zero),
+    ] {
+        let mut values = fmi_export::Values::from_start(RiseController::info());
+        values.set(w.modes.reference, reference_item as f64);
+        let from_params = violated_ids(&certificate_warnings(&values));
+        let cert = rise_certificate::Certificate::new(&rise_certificate::Problem {
+            reference,
+            ..Default::default()
+        });
+        let expected: Vec<String> = cert.eval.violated().map(|c| c.id.to_string()).collect();
+        assert!(!expected.is_empty());
+        assert_eq!(from_params, expected, "reference item {reference_item}");
+    }
+}
+
+#[test]
+fn the_cert_parameters_are_the_plant_the_certificate_checks() {
+    // (45) is K_I = 30 > k_g1: it fails with Table I's k_g1 = 72.7 and holds for a plant
+    // whose k_g1 is 20; the message then says the plant is the parameters'.
+    let w = vars();
+    let log = Log::default();
+    let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
+    assert_eq!(c.set_real(&[w.cert.k_g1 as u32], &[20.0]), Status::Ok);
+    c.enter_initialization_mode();
+    assert_eq!(c.exit_initialization_mode(), Status::Ok);
+    let warnings = warnings_of(&log);
+    assert!(!warnings.is_empty());
+    assert!(
+        warnings.iter().all(|m| !m.contains("condition (45)")
+            && m.contains("plant of the cert_* parameters, k_g1 = 20.0000")),
+        "{warnings:?}"
+    );
+}
+
+#[test]
+fn a_bad_cert_parameter_is_refused_by_name() {
+    let w = vars();
+    for (vr, bad, name) in [
+        (w.cert.m[1], 0.0, "cert_M[2]"),
+        (w.cert.d[0], -1e-3, "cert_D[1]"),
+        (w.cert.k_g2, f64::NAN, "cert_k_g2"),
+        (w.cert.dist_d1, f64::INFINITY, "cert_dist_d1"),
+    ] {
+        let log = Log::default();
+        let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
+        assert_eq!(c.set_real(&[vr as u32], &[bad]), Status::Ok);
+        c.enter_initialization_mode();
+        assert_eq!(
+            c.exit_initialization_mode(),
+            Status::Error,
+            "{name} = {bad}"
+        );
+        let last = log.0.lock().unwrap().last().cloned().unwrap();
+        assert!(last.2.contains(name), "{name}: {}", last.2);
+    }
+}
+
+#[test]
+fn the_cert_parameters_are_fixed_during_a_run() {
+    let w = vars();
+    let mut c = Instance::<RiseController>::new("c", Box::new(Log::default()), true);
+    c.enter_initialization_mode();
+    assert_eq!(c.exit_initialization_mode(), Status::Ok);
+    assert_eq!(c.do_step(0.0, 1e-3), Status::Ok);
+    assert_eq!(c.set_real(&[w.cert.k_g1 as u32], &[1.0]), Status::Error);
+}
