@@ -154,7 +154,9 @@ enum Command {
     /// The stability certificate of the paper's Proposition 1 for the plant, gains,
     /// reference and disturbance (defaults: the FMUs' defaults): k_g1, k_g2 over a box,
     /// the bounds (48)-(49) beside the true maxima, every condition with its margin, the
-    /// verdict, the smallest K_rho and the certified region.
+    /// verdict, the smallest K_rho and the certified region; last, the controller's cert_*
+    /// parameters for this plant as `--set controller.cert_...=value` lines, which make the
+    /// controller FMU's own certificate check this plant when passed to simulate.
     Gains {
         /// `plant.x=value` / `controller.y=value`, as for simulate (repeatable).
         #[arg(long = "set", value_name = "INSTANCE.VARIABLE=VALUE")]

@@ -1,7 +1,9 @@
 //! `rise-cosim gains` and `rise-cosim tune` end to end: `gains --json` is one JSON object with
 //! the stable keys; `tune`'s gains, fed back as its `--set` list and as its `.ssv` bound to the
 //! controller of `ClosedLoop.ssp` and run through `simulate`, pass `gains`; an unknown `--set`
-//! variable is refused with exit code 3 and named.
+//! variable is refused with exit code 3 and named; `gains` prints the controller's `cert_*`
+//! parameters of the user's plant (text and JSON), which `simulate` hands to the controller
+//! unchanged, and for Table I they are the controller's generated defaults.
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -529,4 +531,137 @@ fn unknown_set_variable_exits_3_naming_it() {
             );
         }
     }
+}
+
+/// The `--set controller.cert_...=value` lines that `gains` prints last, as
+/// `controller.cert_...=value`.
+fn cert_set_lines(gains_stdout: &str) -> Vec<String> {
+    let sets: Vec<String> = gains_stdout
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("--set controller.cert_"))
+        .map(|rest| format!("controller.cert_{rest}"))
+        .collect();
+    assert_eq!(sets.len(), 10, "ten cert_* lines in\n{gains_stdout}");
+    sets
+}
+
+/// `gains --json`'s `controller_cert` object as `controller.NAME=VALUE` settings.
+fn cert_from_json(j: &Json) -> Vec<(String, f64)> {
+    match j.get("controller_cert") {
+        Some(Json::Obj(m)) => m
+            .iter()
+            .map(|(k, v)| {
+                let x = v
+                    .num()
+                    .unwrap_or_else(|| panic!("`{k}` is not a number: {v:?}"));
+                (format!("controller.{k}"), x)
+            })
+            .collect(),
+        other => panic!("`controller_cert` is not an object: {other:?}"),
+    }
+}
+
+/// Simulates ClosedLoop.ssp for two steps with these `--set`s, recording `columns`; returns
+/// the first row of those columns and stderr.
+fn simulate_recording(sets: &[String], columns: &[String], dir: &Path) -> (Vec<f64>, String) {
+    let csv = dir.join("cert.csv");
+    let ssp = fmu_dir().join("ClosedLoop.ssp");
+    let mut args: Vec<String> = vec!["simulate".into(), ssp.to_str().unwrap().into()];
+    for s in sets {
+        args.extend(["--set".to_owned(), s.clone()]);
+    }
+    args.extend(
+        [
+            "--stop-time",
+            "0.002",
+            "--step",
+            "1e-3",
+            "--columns",
+            &columns.join(","),
+            "--output",
+            csv.to_str().unwrap(),
+            "--quiet",
+        ]
+        .map(String::from),
+    );
+    let o = rise_cosim(&args, dir);
+    assert_eq!(code(&o), 0, "simulate {args:?}:\n{}", stderr(&o));
+    let r = Results::read_csv(&csv).expect("read the CSV");
+    let row = columns
+        .iter()
+        .map(|c| r.column(c).unwrap_or_else(|| panic!("no column {c}"))[0])
+        .collect();
+    (row, stderr(&o))
+}
+
+#[test]
+fn gains_prints_the_cert_parameters_of_a_users_plant_and_simulate_certifies_that_plant() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // A stiffer left spring: k_g1 = 159.0 instead of 72.7, so the controller's condition (45),
+    // K_I > k_g1, is checked against another number.
+    let plant = "plant.k_L=50";
+    let text = ok(&["gains", "--set", plant], dir.path());
+    let sets = cert_set_lines(&text);
+    let default_sets = cert_set_lines(&ok(&["gains"], dir.path()));
+    assert_ne!(
+        sets, default_sets,
+        "the plant's change reaches the cert_* values"
+    );
+    // --json carries the same numbers.
+    let from_json = cert_from_json(&gains_json(&["--set", plant]));
+    let parsed: Vec<(String, f64)> = sets
+        .iter()
+        .map(|s| {
+            let (k, v) = s.split_once('=').unwrap();
+            (k.to_owned(), v.parse().expect("a number"))
+        })
+        .collect();
+    assert_eq!(parsed, from_json);
+    let k_g1 = parsed
+        .iter()
+        .find(|(k, _)| k == "controller.cert_k_g1")
+        .unwrap()
+        .1;
+    assert!(k_g1 > 100.0, "k_g1 = {k_g1}");
+
+    // simulate with the plant and the printed lines: the controller holds exactly the printed
+    // values, and its certificate names that plant's k_g1.
+    let mut all = vec![plant.to_owned()];
+    all.extend(sets.iter().cloned());
+    let columns: Vec<String> = parsed.iter().map(|(k, _)| k.clone()).collect();
+    let (row, err) = simulate_recording(&all, &columns, dir.path());
+    assert_eq!(
+        row,
+        parsed.iter().map(|(_, v)| *v).collect::<Vec<_>>(),
+        "the printed values did not reach the controller unchanged"
+    );
+    let named = format!("plant of the cert_* parameters, k_g1 = {k_g1:.4}");
+    assert!(
+        err.lines()
+            .filter(|l| l.contains("condition ("))
+            .all(|l| l.contains(&named)),
+        "the controller's warnings do not use the printed plant ({named}):\n{err}"
+    );
+    assert!(err.contains("condition (45)"), "{err}");
+
+    // gains itself refuses controller.cert_*: it computes them from plant.*.
+    let o = rise_cosim(&["gains", "--set", "controller.cert_k_g1=1"], dir.path());
+    assert_eq!(code(&o), 3, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("controller.cert_k_g1"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn the_controllers_cert_defaults_are_what_gains_computes_for_table_i() {
+    // The FMU's generated defaults, read back from a run, equal `gains`' fresh computation of
+    // Table I, number for number (both print shortest round-trip decimals).
+    let dir = tempfile::tempdir().expect("tempdir");
+    let from_json = cert_from_json(&gains_json::<&str>(&[]));
+    let columns: Vec<String> = from_json.iter().map(|(k, _)| k.clone()).collect();
+    let (row, err) = simulate_recording(&[], &columns, dir.path());
+    assert_eq!(row, from_json.iter().map(|(_, v)| *v).collect::<Vec<_>>());
+    assert!(err.contains("default plant of Table I"), "{err}");
 }

@@ -124,6 +124,12 @@ pub fn settings(items: &[&str]) -> Result<Settings, String> {
                     }
                 }
             }
+            ("controller", name) if name.starts_with("cert_") => {
+                return Err(format!(
+                    "`{item}`: `{lhs}` is what `gains` computes from the plant (set plant.* to \
+                     describe another plant; `gains` prints the controller.cert_* values for it)"
+                ));
+            }
             _ => {
                 return Err(format!(
                     "`{item}`: `{lhs}` does not enter the certificate (instances: plant, controller)"
@@ -175,7 +181,39 @@ pub fn gains_command(items: &[&str], q_box: Option<f64>, as_json: bool) -> Resul
         ),
         None => "The paper's k_g1 = 10.57 is below k_g1 even at q = 0 for this plant.".to_string(),
     };
-    Ok(format!("{}{cert}{paper_line}\n", notes(&s)))
+    Ok(format!(
+        "{}{cert}{paper_line}\n{}",
+        notes(&s),
+        cert_settings_text(&cert)
+    ))
+}
+
+/// The controller's `cert_*` values for the certificate's plant, as `--set` arguments (one a
+/// line): passed to `simulate`, the controller's certificate checks this plant.
+pub fn cert_set_arguments(cert: &Certificate) -> Vec<String> {
+    cert.cert_constants()
+        .settings()
+        .iter()
+        .map(|(name, x)| format!("--set controller.{name}={x}"))
+        .collect()
+}
+
+fn cert_settings_text(cert: &Certificate) -> String {
+    let over = if cert.plant.q_box >= PI {
+        "the whole torus".to_string()
+    } else {
+        format!("|q_i| <= {}", cert.plant.q_box)
+    };
+    let mut out = format!(
+        "The controller's certificate parameters for this plant and disturbance (k_g1, k_g2 over \
+         {over}); pass them to simulate so the controller checks its gains against this plant:\n"
+    );
+    for line in cert_set_arguments(cert) {
+        out.push_str("  ");
+        out.push_str(&line);
+        out.push('\n');
+    }
+    out
 }
 
 /// `rise-cosim tune`: gains by (a)-(d), as text plus `--set` arguments, and the `.ssv`.

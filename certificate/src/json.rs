@@ -122,6 +122,18 @@ pub fn certificate(c: &Certificate) -> String {
             },
         ),
         ("certified_box", opt(c.certified_box)),
+        (
+            "controller_cert",
+            format!(
+                "{{{}}}",
+                c.cert_constants()
+                    .settings()
+                    .iter()
+                    .map(|(name, x)| format!("{}: {}", string(name), num(*x)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ),
         ("certified_box_caveat", string(crate::BOX_CAVEAT)),
     ];
     let body: Vec<String> = fields
