@@ -34,6 +34,12 @@ BASE_UNITS = {
     "s": {"s": 1},
     "kg": {"kg": 1},
     "m": {"m": 1},
+    "kg.m2": {"kg": 1, "m": 2},
+    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
+    "N.m/rad2": {"kg": 1, "m": 2, "s": -2, "rad": -2},
+    "N.m/s": {"kg": 1, "m": 2, "s": -3},
+    "N.m/s2": {"kg": 1, "m": 2, "s": -4},
 }
 
 # name -> (causality, unit or None when the contract fixes none, start or None)
@@ -92,6 +98,17 @@ for i, (amp, omega) in enumerate([(1.0, 1.0), (0.5, 2.0), (0.3, 3.0)], start=1):
 CONTROLLER_VARIABLES["alpha"] = ("parameter", None, 10.0)
 CONTROLLER_VARIABLES["law"] = ("parameter", None, None)
 CONTROLLER_VARIABLES["reference"] = ("parameter", None, None)
+# The certificate's plant (design §3, cert_*): defaults are Table I's. The diagonals of M and D
+# follow from Table I here (J_i = m_i l_i^2 / 3 + m0_i l0_i^2); k_g1, k_g2 and the disturbance's
+# bounds are maxima that the Rust tests check against the certificate crate.
+for i in J3:
+    m, l, m0, l0 = (TABLE_I[f"{k}[{i}]"][0] for k in ("m", "l", "m0", "l0"))
+    CONTROLLER_VARIABLES[f"cert_M[{i}]"] = ("parameter", "kg.m2", m * l * l / 3.0 + m0 * l0 * l0)
+    CONTROLLER_VARIABLES[f"cert_D[{i}]"] = ("parameter", "N.m.s/rad", TABLE_I[f"D[{i}]"][0])
+CONTROLLER_VARIABLES["cert_k_g1"] = ("parameter", "N.m/rad", None)
+CONTROLLER_VARIABLES["cert_k_g2"] = ("parameter", "N.m/rad2", None)
+CONTROLLER_VARIABLES["cert_dist_d1"] = ("parameter", "N.m/s", None)
+CONTROLLER_VARIABLES["cert_dist_d2"] = ("parameter", "N.m/s2", None)
 
 CONTRACT = {"PendulumPlant": PLANT_VARIABLES, "RiseController": CONTROLLER_VARIABLES}
 
