@@ -19,7 +19,8 @@ use std::f64::consts::PI;
 use cosim::results::Results;
 use cosim::sweep::Metric;
 use rise_certificate::cli::{LawSetting, settings};
-use rise_certificate::{GridOptions, PlantBounds, Scalars, SignalNorms, evaluate};
+use rise_certificate::signals::signal_norms;
+use rise_certificate::{GridOptions, PlantBounds, Scalars, evaluate};
 
 /// The names of the group's figures.
 pub const CERTIFICATE_METRICS: [&str; 3] = ["cert_global", "cert_box", "q_extent"];
@@ -119,10 +120,10 @@ fn certify(results: &Results, params: &[String], q: &[String], out: &mut [f64]) 
         return;
     }
     let p = &s.problem;
-    let norms = SignalNorms::new(&p.reference, &p.disturbance);
+    let norms = signal_norms(&p.reference, &p.disturbance);
     let holds = |r: f64| {
         let bounds = PlantBounds::new(&p.plant, r, GridOptions::coarse());
-        evaluate(&p.gains, &Scalars::new(&bounds, norms.clone())).holds
+        evaluate(&p.gains, &Scalars::new(&bounds.constants(), norms.clone())).holds
     };
     let global = holds(PI);
     out[0] = f64::from(u8::from(global));
