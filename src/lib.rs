@@ -11,3 +11,5 @@ pub mod scenarios;
 pub mod settings;
 pub mod sweep_certificate;
 pub mod sweep_report;
+pub mod tune_opt;
+pub mod tune_plot;

@@ -44,6 +44,8 @@ macro_rules! out {
     }};
 }
 
+mod tune_cmd;
+
 const ABOUT: &str = "Co-simulation master for FMI 2.0 Co-Simulation FMUs and SSP 1.0 systems";
 
 const LONG_ABOUT: &str = "\
@@ -181,31 +183,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Tune gains by the paper's procedure (a)-(d) so that every condition holds with a
-    /// relative margin; prints them as --set arguments, optionally writes an .ssv.
-    Tune {
-        #[arg(long = "set", value_name = "INSTANCE.VARIABLE=VALUE")]
-        set: Vec<String>,
-        #[arg(long, value_name = "NAME")]
-        scenario: Option<String>,
-        #[arg(long, value_name = "R")]
-        q_box: Option<f64>,
-        /// alpha [default: controller.alpha, 10].
-        #[arg(long)]
-        alpha: Option<f64>,
-        /// Keep K1 (all joints) fixed.
-        #[arg(long)]
-        k1: Option<f64>,
-        /// Keep K3 (all joints) fixed.
-        #[arg(long)]
-        k3: Option<f64>,
-        /// Relative margin.
-        #[arg(long, default_value_t = 0.1)]
-        margin: f64,
-        /// Write the gains as an SSP parameter set (ssv:ParameterSet) here.
-        #[arg(long, value_name = "FILE.ssv")]
-        ssv: Option<PathBuf>,
-    },
+    /// Tune gains: by the paper's procedure (a)-(d) so that every condition holds with a
+    /// relative margin, or with --optimize SPEC.toml by simulation over a sweep spec's
+    /// uncertain plants (CMA-ES); prints them as --set arguments, optionally writes an .ssv.
+    #[command(long_about = tune_cmd::TUNE_HELP)]
+    Tune(tune_cmd::TuneArgs),
     /// Print the summary table (max |e| over the last 5 s, RMS, max |u + d|, TV(u)) of
     /// result CSVs; each file's stem names its scenario.
     Report {
@@ -356,29 +338,7 @@ fn main() -> ExitCode {
                 .map(|text| out!("{text}"))
                 .map_err(|message| Failure::new(Exit::Load, message))
         }),
-        Command::Tune {
-            set,
-            scenario,
-            q_box,
-            alpha,
-            k1,
-            k3,
-            margin,
-            ssv,
-        } => certificate_settings(scenario.as_deref(), &set).and_then(|items| {
-            let items: Vec<&str> = items.iter().map(String::as_str).collect();
-            let (text, xml) =
-                rise_certificate::cli::tune_command(&items, q_box, alpha, k1, k3, margin)
-                    .map_err(|message| Failure::new(Exit::Load, message))?;
-            out!("{text}");
-            if let Some(path) = ssv {
-                std::fs::write(&path, xml).map_err(|e| {
-                    Failure::new(Exit::Load, format!("write {}: {e}", path.display()))
-                })?;
-                outln!("wrote {}", path.display());
-            }
-            Ok(())
-        }),
+        Command::Tune(args) => tune_cmd::run(args),
         Command::Report {
             csv, json: true, ..
         } => match csv.as_slice() {

@@ -18,6 +18,7 @@ use std::f64::consts::PI;
 
 use cosim::results::Results;
 use cosim::sweep::Metric;
+use cosim::system::{Binding, System, Value};
 use rise_certificate::cli::{LawSetting, settings};
 use rise_certificate::signals::signal_norms;
 use rise_certificate::{GridOptions, PlantBounds, Scalars, evaluate};
@@ -51,11 +52,9 @@ const CONTROLLER_ARRAYS: [&str; 8] = [
 ];
 const CONTROLLER_SCALARS: [&str; 3] = ["alpha", "law", "reference"];
 
-/// The certificate group for a system whose variables are `names` (`instance.variable`), or
-/// `None` if the system lacks one of the variables the certificate reads (it is the
-/// closed loop's `plant` and `controller` only).
-pub fn certificate_metric<'a>(names: impl IntoIterator<Item = &'a str>) -> Option<Metric> {
-    let names: Vec<&str> = names.into_iter().collect();
+/// The parameters the certificate reads (`instance.variable`): the plant's, the
+/// disturbance's, the gains, the reference and the law.
+pub fn certificate_parameters() -> Vec<String> {
     let mut params: Vec<String> = Vec::new();
     for (instance, arrays, scalars) in [
         ("plant", &PLANT_ARRAYS[..], &PLANT_SCALARS[..]),
@@ -70,6 +69,37 @@ pub fn certificate_metric<'a>(names: impl IntoIterator<Item = &'a str>) -> Optio
         }
         params.extend(scalars.iter().map(|s| format!("{instance}.{s}")));
     }
+    params
+}
+
+/// The certificate's settings (`instance.variable=value`, as [`settings`] reads them) of a
+/// run that applies `bindings` (in order, later ones winning) over the FMUs' start values,
+/// without running it; `None` if the system lacks one of [`certificate_parameters`].
+pub fn run_settings(system: &System, bindings: &[Binding]) -> Option<Vec<String>> {
+    certificate_parameters()
+        .into_iter()
+        .map(|name| {
+            let v = system.resolve(&name).ok()?;
+            let text = match bindings.iter().rev().find(|b| b.target == v) {
+                Some(b) => match &b.value {
+                    Value::Real(x) => format!("{x}"),
+                    Value::Integer(i) => i.to_string(),
+                    Value::Boolean(b) => b.to_string(),
+                    Value::String(s) => s.clone(),
+                },
+                None => system.variable(v).kind.start_text()?,
+            };
+            Some(format!("{name}={text}"))
+        })
+        .collect()
+}
+
+/// The certificate group for a system whose variables are `names` (`instance.variable`), or
+/// `None` if the system lacks one of the variables the certificate reads (it is the
+/// closed loop's `plant` and `controller` only).
+pub fn certificate_metric<'a>(names: impl IntoIterator<Item = &'a str>) -> Option<Metric> {
+    let names: Vec<&str> = names.into_iter().collect();
+    let params = certificate_parameters();
     let q: Vec<String> = (1..=3).map(|i| format!("plant.q[{i}]")).collect();
     if !params.iter().chain(&q).all(|p| names.contains(&p.as_str())) {
         return None;

@@ -444,30 +444,51 @@ fn describe(v: &Toml) -> String {
 impl Spec {
     /// Reads and parses a spec file.
     pub fn load(path: impl AsRef<Path>) -> Result<Spec, Error> {
+        Spec::load_with_extensions(path, &[])
+    }
+
+    /// Reads and parses a spec file that may also hold the top-level keys `extensions`,
+    /// which a front end reads itself from the file (e.g. a table of its own options);
+    /// the sweep ignores them.
+    pub fn load_with_extensions(
+        path: impl AsRef<Path>,
+        extensions: &[&str],
+    ) -> Result<Spec, Error> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
             action: "read",
             path: path.to_path_buf(),
             source,
         })?;
-        Spec::parse(&text, path)
+        Spec::parse_with_extensions(&text, path, extensions)
     }
 
     /// Parses a spec's text; `file` names it in errors, and its folder is the base of
     /// relative paths.
     pub fn parse(text: &str, file: &Path) -> Result<Spec, Error> {
+        Spec::parse_with_extensions(text, file, &[])
+    }
+
+    /// [`Spec::parse`], also accepting (and ignoring) the top-level keys `extensions`.
+    pub fn parse_with_extensions(
+        text: &str,
+        file: &Path,
+        extensions: &[&str],
+    ) -> Result<Spec, Error> {
         let p = Parser { text, file };
         let top: IndexMap<Spanned<String>, Spanned<Toml>> =
             toml::from_str(text).map_err(|e| p.toml_error(&e))?;
         for key in top.keys() {
-            if !KEYS.contains(&key.get_ref().as_str()) {
+            let key_name = key.get_ref().as_str();
+            if !KEYS.contains(&key_name) && !extensions.contains(&key_name) {
+                let known: Vec<&str> = KEYS.iter().chain(extensions).copied().collect();
                 return Err(p.fail(
                     Some(p.line(key)),
                     format!(
                         "unknown key `{}`{}; a spec's keys are {}",
                         key.get_ref(),
-                        did_you_mean(key.get_ref(), KEYS.iter().copied()),
-                        KEYS.join(", ")
+                        did_you_mean(key.get_ref(), known.iter().copied()),
+                        known.join(", ")
                     ),
                 ));
             }

@@ -1,0 +1,1506 @@
+//! `rise-cosim tune --optimize SPEC.toml`: the RISE gains tuned by simulation over the
+//! uncertain plants and disturbances of a sweep spec, with Proposition 1's certificate as an
+//! optional constraint — the "optimization-based procedure for tuning of controller gains"
+//! the paper leaves for future work.
+//!
+//! # The problem
+//!
+//! - **The runs.** The spec's scenario, `[set]`, `[grid]` and `[sample]` define the runs
+//!   (design contract §7); a candidate's gains are added to `[set]` (replacing any the spec
+//!   sets) and its runs are made by [`cosim::sweep`] on `jobs` workers. Every candidate runs
+//!   the same draws (common random numbers: a draw depends only on the seed, the sample and
+//!   the variable), so two candidates differ only by their gains.
+//! - **What is tuned.** α, K1, K2, K3, K_I, K_rho, diagonal: one value per gain shared by the
+//!   three joints (the default), or one per joint (`per_joint`); α is one value either way.
+//!   Each gain lies in bounds [lo, hi] ([`DEFAULT_BOUNDS`], overridden by the spec's
+//!   `[tune.bounds]`, overridden by `--bound`); lo = hi fixes it. The search works on
+//!   x ∈ [0, 1] per tuned value, logarithmic in the gain when lo > 0, linear when lo = 0.
+//! - **Objective.** The 95th percentile over the runs of `max_abs_e_last5s` (max |q̃| over
+//!   the last 5 s, worst joint), as `rise-cosim report` computes it.
+//! - **Constraints.** (1) The p95 of `tv_u_per_s` (total variation of u per second over
+//!   [10, 20] s) is at most `max_tv_ratio` (default 1) times that of the starting gains (the
+//!   spec's: FMU start values, scenario, `[set]`). (2) With a box R (`--q-box`), every
+//!   condition of Proposition 1 holds with k_g1, k_g2 over |q_i| ≤ R for **each run's own
+//!   plant, disturbance and reference**, with the relative margin m of `rise-cosim tune`: at
+//!   the constants inflated by 1 + m ([`rise_certificate::tune::inflate`]). The plant
+//!   bounds of each run are computed once (they do not depend on the gains); a candidate's
+//!   check is then a few microseconds per run. (3) Every run ends `ok` with finite metrics.
+//! - **Constraint handling: feasibility ranking** (Deb's rules), which a rank-based
+//!   optimiser applies exactly: a feasible candidate's fitness is log10 of its objective; an
+//!   infeasible one's is 1000 plus its violation (the relative TV excess plus the summed
+//!   negative relative margins of the certificate's conditions, averaged over the runs); a
+//!   candidate with failed runs scores 2000 plus the fraction that failed. So every feasible
+//!   candidate ranks above every infeasible one, feasible ones by objective, infeasible ones
+//!   by violation. A point outside [0, 1] is evaluated at its projection and pays
+//!   100·(distance)² on top.
+//! - **The optimiser** is CMA-ES from the `cmaes` crate (seeded; default population
+//!   4 + ⌊3 ln n⌋, initial step 0.15 in x), started at the starting gains (projected into
+//!   the bounds). The budget counts every candidate run on the tuning draw, the start
+//!   included: 1 + λ·⌊(budget − 1)/λ⌋ evaluations. The result is the best feasible candidate
+//!   evaluated (not the distribution's mean), or, when none is feasible, the least
+//!   violating, flagged as such.
+//! - **Reproducibility.** `seed` (default: the spec's) is the draws' seed and the
+//!   optimiser's; the validation draw uses seed + 2³² with `validation_samples` samples
+//!   (default: the spec's). Runs are bit-for-bit deterministic, so the same command gives the
+//!   same gains on any number of workers.
+//!
+//! # The report
+//!
+//! For the starting gains, the tuned gains and any gain sets given to compare: on the tuning
+//! draw and on the validation draw, the median, p95 and maximum of each of the paper's five
+//! metrics, and the certificate: per run, with that run's own plant, over the whole torus
+//! and over the box the run stayed in (as `rise-cosim sweep --certificate`), over |q_i| ≤ R
+//! with the margin when a box is asked for, and each run's certified box (the largest R for
+//! which every condition holds, on the coarse grid); and the certified box of the nominal
+//! plant (the spec without its samples, as `rise-cosim gains` gives it).
+
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use cosim::master::Options;
+use cosim::sweep::spec::{SetEntry, SpecValue};
+use cosim::sweep::{Baseline, Metric, Plan, Spec, Status};
+use cosim::system::{System, VarRef};
+use rayon::prelude::*;
+use rise_certificate::cli::{LawSetting, settings};
+use rise_certificate::signals::signal_norms;
+use rise_certificate::tune::inflate;
+use rise_certificate::{
+    Certificate, Gains, GridOptions, PlantBounds, Problem, Scalars, certified_box, evaluate,
+};
+use serde::Serialize;
+
+use crate::report::{PAPER_METRICS, paper_sweep_metric};
+use crate::scenarios;
+use crate::sweep_certificate::{CERTIFICATE_METRICS, certificate_metric, run_settings};
+use crate::sweep_report::quantile;
+
+/// The tuned gains, by their controller variable names (arrays `NAME[1]..NAME[3]` but α).
+pub const GAIN_NAMES: [&str; 6] = ["alpha", "K1", "K2", "K3", "K_I", "K_rho"];
+
+/// The default bounds of each gain of [`GAIN_NAMES`]: wide enough to hold the paper's gains
+/// and those of the procedure (a)-(d) with a global certificate (K_rho ≈ 1300 for Fig. 4).
+pub const DEFAULT_BOUNDS: [(f64, f64); 6] = [
+    (1.0, 50.0),
+    (1.0, 1000.0),
+    (0.1, 1000.0),
+    (1.0, 2000.0),
+    (1.0, 2000.0),
+    (1.0, 3000.0),
+];
+
+/// The spec's own table for the tuner (the sweep ignores it).
+pub const SPEC_SECTION: &str = "tune";
+
+/// The keys of `[tune]`.
+const SECTION_KEYS: [&str; 7] = [
+    "per_joint",
+    "margin",
+    "budget",
+    "q_box",
+    "max_tv_ratio",
+    "validation_samples",
+    "bounds",
+];
+
+/// The default budget (candidate evaluations on the tuning draw, the start included).
+pub const DEFAULT_BUDGET: usize = 120;
+
+/// The default relative margin of the certificate constraint (as `rise-cosim tune`).
+pub const DEFAULT_MARGIN: f64 = 0.1;
+
+/// The optimiser's initial step in the normalised coordinates x ∈ [0, 1].
+const INITIAL_STEP: f64 = 0.15;
+
+/// The objective's metric and the constraint's.
+const OBJECTIVE: &str = "max_abs_e_last5s";
+const TV: &str = "tv_u_per_s";
+
+/// The offset of the validation draw's seed.
+pub const VALIDATION_SEED_OFFSET: u64 = 1 << 32;
+
+/// Bounds of one gain, from a flag or the spec.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundSetting {
+    /// One of [`GAIN_NAMES`].
+    pub name: String,
+    /// Lower bound.
+    pub lo: f64,
+    /// Upper bound (= `lo` fixes the gain).
+    pub hi: f64,
+    /// Where it was given, for messages.
+    pub origin: String,
+}
+
+impl BoundSetting {
+    /// Parses `NAME=LO:HI` (`--bound K_rho=10:500`).
+    pub fn parse(text: &str) -> Result<BoundSetting, String> {
+        let bad = || {
+            format!(
+                "--bound `{text}`: expected NAME=LO:HI with NAME one of {} (e.g. K_rho=10:500)",
+                GAIN_NAMES.join(", ")
+            )
+        };
+        let (name, range) = text.split_once('=').ok_or_else(bad)?;
+        let (lo, hi) = range.split_once(':').ok_or_else(bad)?;
+        let num = |s: &str| s.trim().parse::<f64>().map_err(|_| bad());
+        let b = BoundSetting {
+            name: name.trim().to_owned(),
+            lo: num(lo)?,
+            hi: num(hi)?,
+            origin: format!("--bound {text}"),
+        };
+        b.check()?;
+        Ok(b)
+    }
+
+    /// The checks every bound must pass.
+    fn check(&self) -> Result<(), String> {
+        let o = &self.origin;
+        if !GAIN_NAMES.contains(&self.name.as_str()) {
+            return Err(format!(
+                "{o}: `{}` is not a tuned gain{}; the gains are {}",
+                self.name,
+                cosim::system::did_you_mean(&self.name, GAIN_NAMES.iter().copied()),
+                GAIN_NAMES.join(", ")
+            ));
+        }
+        if !(self.lo.is_finite() && self.hi.is_finite()) {
+            return Err(format!("{o}: the bounds must be finite numbers"));
+        }
+        if self.lo < 0.0 {
+            return Err(format!(
+                "{o}: the lower bound {} is negative (the controller refuses negative gains)",
+                self.lo
+            ));
+        }
+        if self.name == "alpha" && self.lo <= 0.0 {
+            return Err(format!(
+                "{o}: alpha must stay positive, so its lower bound must be > 0, not {}",
+                self.lo
+            ));
+        }
+        if self.lo > self.hi {
+            return Err(format!(
+                "{o}: the lower bound {} is above the upper bound {} (lo = hi fixes a gain)",
+                self.lo, self.hi
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What `rise-cosim tune --optimize` is asked; `None` means "the spec's `[tune]` value,
+/// else the default".
+#[derive(Debug, Clone, Default)]
+pub struct Request {
+    /// The sweep spec.
+    pub spec: PathBuf,
+    /// Candidate evaluations on the tuning draw, the start included.
+    pub budget: Option<usize>,
+    /// The seed of the draws and of the optimiser (default: the spec's `seed`).
+    pub seed: Option<u64>,
+    /// Constrain the certificate over |q_i| ≤ R.
+    pub q_box: Option<f64>,
+    /// The certificate constraint's relative margin.
+    pub margin: Option<f64>,
+    /// One value per joint (true) or shared; `None`: the spec's, else shared.
+    pub per_joint: Option<bool>,
+    /// Bounds overriding the spec's and the defaults.
+    pub bounds: Vec<BoundSetting>,
+    /// p95 TV(u) ≤ this × the starting gains' p95 TV(u).
+    pub max_tv_ratio: Option<f64>,
+    /// Samples of the validation draw.
+    pub validation_samples: Option<u64>,
+    /// Workers.
+    pub jobs: usize,
+    /// Other gain sets to report beside the start and the result: (name, gains).
+    pub compare: Vec<(String, Gains)>,
+}
+
+/// The spec's `[tune]` table.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SpecOptions {
+    /// `per_joint`.
+    pub per_joint: Option<bool>,
+    /// `margin`.
+    pub margin: Option<f64>,
+    /// `budget`.
+    pub budget: Option<usize>,
+    /// `q_box`.
+    pub q_box: Option<f64>,
+    /// `max_tv_ratio`.
+    pub max_tv_ratio: Option<f64>,
+    /// `validation_samples`.
+    pub validation_samples: Option<u64>,
+    /// `[tune.bounds]`.
+    pub bounds: Vec<BoundSetting>,
+}
+
+/// Reads the `[tune]` table of a spec's text (absent: all `None`).
+pub fn spec_options(text: &str, file: &Path) -> Result<SpecOptions, String> {
+    let table: toml::Table =
+        toml::from_str(text).map_err(|e| format!("{}: {e}", file.display()))?;
+    let mut out = SpecOptions::default();
+    let Some(section) = table.get(SPEC_SECTION) else {
+        return Ok(out);
+    };
+    let line = text
+        .lines()
+        .position(|l| l.trim_start().starts_with("[tune"))
+        .map(|i| i + 1);
+    let at = match line {
+        Some(l) => format!("{}:{l} [tune]", file.display()),
+        None => format!("{} [tune]", file.display()),
+    };
+    let toml::Value::Table(t) = section else {
+        return Err(format!("{at}: `tune` must be a table ([tune])"));
+    };
+    let number = |k: &str, v: &toml::Value| -> Result<f64, String> {
+        match v {
+            toml::Value::Float(x) if x.is_finite() => Ok(*x),
+            toml::Value::Integer(i) => Ok(*i as f64),
+            _ => Err(format!("{at}: `{k}` must be a finite number")),
+        }
+    };
+    let count = |k: &str, v: &toml::Value, min: i64| -> Result<u64, String> {
+        match v {
+            toml::Value::Integer(i) if *i >= min => Ok(*i as u64),
+            _ => Err(format!("{at}: `{k}` must be an integer ≥ {min}")),
+        }
+    };
+    for (k, v) in t {
+        match k.as_str() {
+            "per_joint" => match v {
+                toml::Value::Boolean(b) => out.per_joint = Some(*b),
+                _ => return Err(format!("{at}: `per_joint` must be true or false")),
+            },
+            "margin" => out.margin = Some(number(k, v)?),
+            "budget" => out.budget = Some(count(k, v, 2)? as usize),
+            "q_box" => out.q_box = Some(number(k, v)?),
+            "max_tv_ratio" => out.max_tv_ratio = Some(number(k, v)?),
+            "validation_samples" => out.validation_samples = Some(count(k, v, 1)?),
+            "bounds" => {
+                let toml::Value::Table(b) = v else {
+                    return Err(format!(
+                        "{at}: `bounds` must be a table of NAME = [lo, hi] ([tune.bounds])"
+                    ));
+                };
+                for (name, range) in b {
+                    let origin = format!("{at} bounds.{name}");
+                    let pair = match range {
+                        toml::Value::Array(a) if a.len() == 2 => {
+                            match (number(name, &a[0]), number(name, &a[1])) {
+                                (Ok(lo), Ok(hi)) => Some((lo, hi)),
+                                _ => None,
+                            }
+                        }
+                        _ => None,
+                    };
+                    let Some((lo, hi)) = pair else {
+                        return Err(format!(
+                            "{origin}: a bound is written NAME = [lo, hi] with two finite numbers"
+                        ));
+                    };
+                    let bound = BoundSetting {
+                        name: name.clone(),
+                        lo,
+                        hi,
+                        origin,
+                    };
+                    bound.check()?;
+                    out.bounds.push(bound);
+                }
+            }
+            other => {
+                return Err(format!(
+                    "{at}: unknown key `{other}`{}; its keys are {}",
+                    cosim::system::did_you_mean(other, SECTION_KEYS.iter().copied()),
+                    SECTION_KEYS.join(", ")
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// One coordinate of the search: a gain (index into [`GAIN_NAMES`]) on one joint or on all.
+#[derive(Debug, Clone, Serialize)]
+pub struct Dimension {
+    /// `K1` or `K1[2]`.
+    pub name: String,
+    /// Index into [`GAIN_NAMES`].
+    #[serde(skip)]
+    pub gain: usize,
+    /// The joint (0-based), or `None` for every joint (and for α).
+    #[serde(skip)]
+    pub joint: Option<usize>,
+    /// Lower bound.
+    pub lo: f64,
+    /// Upper bound.
+    pub hi: f64,
+    /// Logarithmic scale (lo > 0).
+    pub log: bool,
+}
+
+impl Dimension {
+    fn value(&self, x: f64) -> f64 {
+        let x = x.clamp(0.0, 1.0);
+        if self.log {
+            self.lo * (self.hi / self.lo).powf(x)
+        } else {
+            self.lo + (self.hi - self.lo) * x
+        }
+    }
+
+    fn coordinate(&self, v: f64) -> f64 {
+        let v = v.clamp(self.lo, self.hi);
+        if self.log {
+            (v / self.lo).ln() / (self.hi / self.lo).ln()
+        } else {
+            (v - self.lo) / (self.hi - self.lo)
+        }
+    }
+}
+
+/// The gain `k` of [`GAIN_NAMES`] on each joint.
+fn gain_values(g: &Gains, k: usize) -> [f64; 3] {
+    match k {
+        0 => [g.alpha; 3],
+        1 => g.k1,
+        2 => g.k2,
+        3 => g.k3,
+        4 => g.k_i,
+        _ => g.k_rho,
+    }
+}
+
+fn set_gain(g: &mut Gains, k: usize, joint: Option<usize>, v: f64) {
+    let arr = match k {
+        0 => {
+            g.alpha = v;
+            return;
+        }
+        1 => &mut g.k1,
+        2 => &mut g.k2,
+        3 => &mut g.k3,
+        4 => &mut g.k_i,
+        _ => &mut g.k_rho,
+    };
+    match joint {
+        Some(i) => arr[i] = v,
+        None => *arr = [v; 3],
+    }
+}
+
+/// The gains as `controller.NAME[i]` settings.
+pub fn gain_settings(g: &Gains) -> Vec<(String, f64)> {
+    let mut out = vec![("controller.alpha".to_owned(), g.alpha)];
+    for (k, name) in GAIN_NAMES.iter().enumerate().skip(1) {
+        for (i, v) in gain_values(g, k).iter().enumerate() {
+            out.push((format!("controller.{name}[{}]", i + 1), *v));
+        }
+    }
+    out
+}
+
+/// The gains as one JSON-friendly record.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+#[allow(non_snake_case)]
+pub struct GainValues {
+    /// α.
+    pub alpha: f64,
+    /// K1 per joint.
+    pub K1: [f64; 3],
+    /// K2 per joint.
+    pub K2: [f64; 3],
+    /// K3 per joint.
+    pub K3: [f64; 3],
+    /// K_I per joint.
+    pub K_I: [f64; 3],
+    /// K_rho per joint.
+    pub K_rho: [f64; 3],
+}
+
+impl From<&Gains> for GainValues {
+    fn from(g: &Gains) -> Self {
+        GainValues {
+            alpha: g.alpha,
+            K1: g.k1,
+            K2: g.k2,
+            K3: g.k3,
+            K_I: g.k_i,
+            K_rho: g.k_rho,
+        }
+    }
+}
+
+impl From<&GainValues> for Gains {
+    fn from(g: &GainValues) -> Self {
+        Gains {
+            alpha: g.alpha,
+            k1: g.K1,
+            k2: g.K2,
+            k3: g.K3,
+            k_i: g.K_I,
+            k_rho: g.K_rho,
+        }
+    }
+}
+
+/// One candidate evaluated on the tuning draw.
+#[derive(Debug, Clone, Serialize)]
+pub struct Candidate {
+    /// 0 for the start, then in the optimiser's order.
+    pub index: usize,
+    /// Its gains (inside the bounds but for the start).
+    pub gains: GainValues,
+    /// p95 of max_abs_e_last5s over the ok runs \[rad\].
+    pub p95_error: f64,
+    /// p95 of tv_u_per_s over the ok runs \[N.m/s\].
+    pub p95_tv: f64,
+    /// Runs not ok, or with a non-finite objective or TV.
+    pub failed_runs: usize,
+    /// Their fraction.
+    #[serde(skip)]
+    failed_fraction: f64,
+    /// The certificate's mean violation over the runs (0 without a box).
+    #[serde(skip)]
+    cert_violation: f64,
+    /// Runs certified over the box with the margin (`None` without a box).
+    pub certified_runs: Option<usize>,
+    /// Every constraint holds.
+    pub feasible: bool,
+    /// The violation (0 when feasible).
+    pub violation: f64,
+    /// The fitness the optimiser ranked (see the module documentation).
+    pub fitness: f64,
+}
+
+impl Candidate {
+    /// Feasibility, violation and fitness against the TV(u) limit (see the module
+    /// documentation: feasibility ranking).
+    fn rank(&mut self, tv_limit: f64) {
+        let tv_excess = (self.p95_tv / tv_limit - 1.0).max(0.0);
+        self.violation = tv_excess + self.cert_violation;
+        if self.failed_runs > 0 {
+            self.feasible = false;
+            self.violation = f64::INFINITY;
+            self.fitness = 2000.0 + self.failed_fraction;
+        } else if self.violation > 0.0 {
+            self.feasible = false;
+            self.fitness = 1000.0 + self.violation;
+        } else {
+            self.feasible = true;
+            self.fitness = self.p95_error.max(1e-300).log10();
+        }
+    }
+}
+
+/// Median, p95 and maximum of one metric over the ok runs with a finite value.
+#[derive(Debug, Clone, Serialize)]
+pub struct MetricStats {
+    /// The metric.
+    pub name: String,
+    /// Median.
+    pub median: f64,
+    /// 95th percentile.
+    pub p95: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+/// One gain set on one draw.
+#[derive(Debug, Clone, Serialize)]
+pub struct DrawReport {
+    /// The draws' seed.
+    pub seed: u64,
+    /// Runs.
+    pub runs: usize,
+    /// Runs that ended ok.
+    pub ok: usize,
+    /// The paper's five metrics.
+    pub metrics: Vec<MetricStats>,
+    /// Runs certified over the whole torus (their own plant).
+    pub cert_global: usize,
+    /// Runs certified over the box they stayed in.
+    pub cert_own_box: usize,
+    /// Runs certified over |q_i| ≤ R with the margin (with a box only).
+    pub cert_q_box: Option<usize>,
+    /// Runs with some certified box.
+    pub with_certified_box: usize,
+    /// The smallest certified box over the runs that have one \[rad\] (π: global).
+    pub min_certified_box: Option<f64>,
+    /// Each run's max_abs_e_last5s (NaN for a run that did not end ok), in run order.
+    pub errors: Vec<f64>,
+}
+
+impl DrawReport {
+    /// The statistics of a metric.
+    pub fn metric(&self, name: &str) -> Option<&MetricStats> {
+        self.metrics.iter().find(|m| m.name == name)
+    }
+}
+
+/// One gain set's report.
+#[derive(Debug, Clone, Serialize)]
+pub struct GainReport {
+    /// `start`, `tuned` or a compared set's name.
+    pub name: String,
+    /// The gains.
+    pub gains: GainValues,
+    /// On the tuning draw.
+    pub tuning: DrawReport,
+    /// On the validation draw.
+    pub validation: DrawReport,
+    /// The certified box of the nominal plant (the spec without its samples) \[rad\];
+    /// π: global; `None`: none.
+    pub nominal_certified_box: Option<f64>,
+}
+
+/// What the tuner did and found.
+#[derive(Debug, Clone, Serialize)]
+pub struct Outcome {
+    /// The spec.
+    pub spec: PathBuf,
+    /// The draws' and the optimiser's seed.
+    pub seed: u64,
+    /// The validation draw's seed.
+    pub validation_seed: u64,
+    /// Runs per candidate on the tuning draw.
+    pub tuning_runs: u64,
+    /// Runs on the validation draw.
+    pub validation_runs: u64,
+    /// One value per joint.
+    pub per_joint: bool,
+    /// The certificate box constraint R, if any.
+    pub q_box: Option<f64>,
+    /// Its relative margin.
+    pub margin: f64,
+    /// The TV(u) limit: p95 of tv_u_per_s \[N.m/s\].
+    pub tv_limit: f64,
+    /// The ratio to the start's p95 TV(u) it was made from.
+    pub max_tv_ratio: f64,
+    /// The budget asked.
+    pub budget: usize,
+    /// The search coordinates.
+    pub dimensions: Vec<Dimension>,
+    /// Every candidate, in order (the start first).
+    pub history: Vec<Candidate>,
+    /// The chosen candidate's index in `history`.
+    pub best: usize,
+    /// Whether it satisfies every constraint.
+    pub feasible: bool,
+    /// Why the optimiser stopped.
+    pub termination: Vec<String>,
+    /// Notes (starting gains outside the bounds, …).
+    pub notes: Vec<String>,
+    /// The start, the result, then the compared sets.
+    pub sets: Vec<GainReport>,
+    /// Wall time of the search \[s\].
+    pub search_seconds: f64,
+    /// Wall time of everything \[s\].
+    pub total_seconds: f64,
+}
+
+impl Outcome {
+    /// The tuned gains.
+    pub fn tuned(&self) -> Gains {
+        Gains::from(&self.history[self.best].gains)
+    }
+}
+
+/// The runs of one gain set: per run, status ok and the metric values by name.
+struct Runs {
+    names: Vec<String>,
+    /// (ok, values), in run order.
+    rows: Vec<(bool, Vec<f64>)>,
+}
+
+impl Runs {
+    fn column(&self, name: &str) -> Vec<f64> {
+        let j = self.names.iter().position(|n| n == name);
+        self.rows
+            .iter()
+            .map(|(ok, v)| match (ok, j) {
+                (true, Some(j)) => v[j],
+                _ => f64::NAN,
+            })
+            .collect()
+    }
+}
+
+fn p95(values: &[f64]) -> f64 {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    quantile(&v, 0.95)
+}
+
+fn stats(name: &str, values: &[f64]) -> MetricStats {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    MetricStats {
+        name: name.to_owned(),
+        median: quantile(&v, 0.5),
+        p95: quantile(&v, 0.95),
+        max: v.last().copied().unwrap_or(f64::NAN),
+    }
+}
+
+/// Per run, what the certificate needs: its problem (None for the sliding-mode law or an
+/// external reference) and, with a box, the inflated scalars over it.
+struct RunCertificate {
+    problem: Option<Problem>,
+    boxed: Option<Scalars>,
+}
+
+/// The tuner: a loaded system, the two draws, the bounds.
+struct Tuner<'a> {
+    system: &'a System,
+    baseline: Baseline,
+    tuning: Spec,
+    validation: Spec,
+    names: Vec<String>,
+    jobs: usize,
+    dims: Vec<Dimension>,
+    start: Gains,
+    q_box: Option<f64>,
+    margin: f64,
+}
+
+impl<'a> Tuner<'a> {
+    /// The spec with the gains in `[set]`.
+    fn with_gains(spec: &Spec, gains: &Gains) -> Spec {
+        let mut s = spec.clone();
+        let settings = gain_settings(gains);
+        s.set
+            .retain(|e| !settings.iter().any(|(n, _)| *n == e.name));
+        s.set.extend(settings.into_iter().map(|(name, v)| SetEntry {
+            name,
+            value: SpecValue::Float(v),
+            line: 0,
+        }));
+        s
+    }
+
+    fn plan(&self, spec: Spec, metrics: Vec<Metric>) -> Result<Plan<'a>, String> {
+        Plan::new(self.system, spec, self.baseline.clone(), metrics).map_err(|e| e.to_string())
+    }
+
+    fn paper_metric(&self) -> Metric {
+        paper_sweep_metric(self.names.iter().map(String::as_str))
+            .expect("checked in prepare: the closed loop has the paper's metrics")
+    }
+
+    /// Runs a gain set on a draw with `metrics`.
+    fn run(&self, spec: &Spec, gains: &Gains, metrics: Vec<Metric>) -> Result<Runs, String> {
+        let plan = self.plan(Self::with_gains(spec, gains), metrics)?;
+        let names = plan.metric_names();
+        let offset = cosim::sweep::table::FIXED_COLUMNS.len() + plan.variables().len();
+        let ids = plan.ids(None);
+        let mut rows: Vec<(u64, bool, Vec<f64>)> = Vec::with_capacity(ids.len());
+        let options = Options {
+            log_sink: cosim::fmi2::null_sink(),
+            ..Options::default()
+        };
+        plan.execute(&ids, self.jobs, &options, None, &mut |row| {
+            let fields = cosim::sweep::table::split_fields(&row.line);
+            let values = fields[offset..]
+                .iter()
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect();
+            rows.push((row.id, row.status == Status::Ok, values));
+            true
+        })
+        .map_err(|e| e.to_string())?;
+        rows.sort_by_key(|r| r.0);
+        Ok(Runs {
+            names,
+            rows: rows.into_iter().map(|(_, ok, v)| (ok, v)).collect(),
+        })
+    }
+
+    /// The certificate's data of every run of a draw.
+    fn certificates(&self, spec: &Spec) -> Result<Vec<RunCertificate>, String> {
+        let plan = self.plan(spec.clone(), Vec::new())?;
+        let problems: Vec<Option<Problem>> = plan
+            .ids(None)
+            .iter()
+            .map(|&r| {
+                let items = run_settings(self.system, &plan.bindings(r))
+                    .ok_or("the closed loop lacks a variable the certificate reads")?;
+                let items: Vec<&str> = items.iter().map(String::as_str).collect();
+                let s = settings(&items).map_err(|e| format!("run {r}: {e}"))?;
+                Ok((s.law == LawSetting::Rise && !s.external_reference).then_some(s.problem))
+            })
+            .collect::<Result<_, String>>()?;
+        let (q_box, margin) = (self.q_box, self.margin);
+        Ok(problems
+            .into_par_iter()
+            .map(|problem| {
+                let boxed = match (&problem, q_box) {
+                    (Some(p), Some(r)) => {
+                        let bounds = PlantBounds::new(&p.plant, r.min(PI), GridOptions::coarse());
+                        let norms = signal_norms(&p.reference, &p.disturbance);
+                        Some(inflate(&Scalars::new(&bounds.constants(), norms), margin))
+                    }
+                    _ => None,
+                };
+                RunCertificate { problem, boxed }
+            })
+            .collect())
+    }
+
+    /// (runs certified over the box with the margin, mean violation) of a gain set.
+    fn box_verdict(gains: &Gains, certs: &[RunCertificate]) -> (usize, f64) {
+        let mut certified = 0;
+        let mut violation = 0.0;
+        for c in certs {
+            match &c.boxed {
+                Some(s) => {
+                    let e = evaluate(gains, s);
+                    if e.holds {
+                        certified += 1;
+                    } else {
+                        violation += e
+                            .conditions
+                            .iter()
+                            .map(|c| {
+                                let m = c.relative_margin();
+                                if m.is_finite() { (-m).max(0.0) } else { 1.0 }
+                            })
+                            .sum::<f64>()
+                            .max(1e-6);
+                    }
+                }
+                // The sliding-mode law or an external reference: nothing to certify.
+                None => violation += 1.0,
+            }
+        }
+        (certified, violation / certs.len().max(1) as f64)
+    }
+
+    fn gains_of(&self, x: &[f64]) -> Gains {
+        let mut g = self.start;
+        for (d, &xi) in self.dims.iter().zip(x) {
+            set_gain(&mut g, d.gain, d.joint, d.value(xi));
+        }
+        g
+    }
+
+    /// The full report of a gain set.
+    fn report(
+        &self,
+        name: &str,
+        gains: &Gains,
+        certs: [&[RunCertificate]; 2],
+    ) -> Result<GainReport, String> {
+        let mut draws = Vec::new();
+        for (spec, certs) in [&self.tuning, &self.validation].into_iter().zip(certs) {
+            let mut metrics = vec![self.paper_metric()];
+            metrics.extend(certificate_metric(self.names.iter().map(String::as_str)));
+            let runs = self.run(spec, gains, metrics)?;
+            let count = |name: &str| runs.column(name).iter().filter(|&&v| v == 1.0).count();
+            let boxes: Vec<Option<f64>> = certs
+                .par_iter()
+                .map(|c| {
+                    let p = c.problem.as_ref()?;
+                    let problem = Problem {
+                        gains: *gains,
+                        grid: GridOptions::coarse(),
+                        ..p.clone()
+                    };
+                    let norms = signal_norms(&p.reference, &p.disturbance);
+                    certified_box(&problem, &norms, p.reference.extent())
+                })
+                .collect();
+            draws.push(DrawReport {
+                seed: spec.seed,
+                runs: runs.rows.len(),
+                ok: runs.rows.iter().filter(|r| r.0).count(),
+                metrics: PAPER_METRICS
+                    .iter()
+                    .map(|m| stats(m, &runs.column(m)))
+                    .collect(),
+                cert_global: count(CERTIFICATE_METRICS[0]),
+                cert_own_box: count(CERTIFICATE_METRICS[1]),
+                cert_q_box: self.q_box.map(|_| Self::box_verdict(gains, certs).0),
+                with_certified_box: boxes.iter().flatten().count(),
+                min_certified_box: boxes.iter().flatten().copied().reduce(f64::min),
+                errors: runs.column(OBJECTIVE),
+            });
+        }
+        let validation = draws.pop().expect("two draws");
+        let tuning = draws.pop().expect("two draws");
+        Ok(GainReport {
+            name: name.to_owned(),
+            gains: GainValues::from(gains),
+            tuning,
+            validation,
+            nominal_certified_box: self.nominal_box(gains)?,
+        })
+    }
+
+    /// The certified box of the nominal plant (the spec without samples, grid point 0),
+    /// with the default grid, as `rise-cosim gains`.
+    fn nominal_box(&self, gains: &Gains) -> Result<Option<f64>, String> {
+        let mut spec = self.tuning.clone();
+        spec.sample.clear();
+        spec.samples = 1;
+        let plan = self.plan(spec, Vec::new())?;
+        let items = run_settings(self.system, &plan.bindings(0))
+            .ok_or("the closed loop lacks a variable the certificate reads")?;
+        let items: Vec<&str> = items.iter().map(String::as_str).collect();
+        let s = settings(&items)?;
+        if s.law != LawSetting::Rise || s.external_reference {
+            return Ok(None);
+        }
+        Ok(Certificate::new(&Problem {
+            gains: *gains,
+            ..s.problem
+        })
+        .certified_box)
+    }
+}
+
+/// Tunes the gains (see the module documentation). `progress` sees each candidate as it is
+/// evaluated. Errors are messages naming the spec, the flag or the gain at fault.
+pub fn optimize(
+    req: &Request,
+    progress: &mut dyn FnMut(&Candidate, usize),
+) -> Result<Outcome, String> {
+    let started = Instant::now();
+    let text = std::fs::read_to_string(&req.spec)
+        .map_err(|e| format!("read {}: {e}", req.spec.display()))?;
+    let mut spec = Spec::parse_with_extensions(&text, &req.spec, &[SPEC_SECTION])
+        .map_err(|e| e.to_string())?;
+    let opts = spec_options(&text, &req.spec)?;
+    let file = req.spec.display().to_string();
+    if spec.metrics.is_some() {
+        return Err(format!(
+            "{file}: [metrics] is not used by tune --optimize (its objective and constraint are \
+             the paper's {OBJECTIVE} and {TV}); remove the table"
+        ));
+    }
+    for name in spec
+        .grid
+        .iter()
+        .map(|a| (&a.name, "grid", a.line))
+        .chain(spec.sample.iter().map(|e| (&e.name, "sample", e.line)))
+    {
+        let (n, section, line) = name;
+        let base = n.split('[').next().unwrap_or(n);
+        if GAIN_NAMES.iter().any(|g| base == format!("controller.{g}")) {
+            return Err(format!(
+                "{file}:{line}: [{section}] `{n}` is a tuned gain; tune --optimize sets the \
+                 gains itself (to hold one at a value, give it bounds lo = hi, e.g. \
+                 --bound {g}=10:10)",
+                g = base.trim_start_matches("controller.")
+            ));
+        }
+    }
+    let scenario = spec
+        .scenario
+        .as_deref()
+        .map(scenarios::find)
+        .transpose()
+        .map_err(|e| format!("{file}: {e}"))?;
+    let system = System::load(&spec.system).map_err(|e| e.to_string())?;
+    let baseline = match scenario {
+        Some(s) => Baseline {
+            bindings: s.bindings(&system).map_err(|e| e.to_string())?,
+            start_time: Some(s.start_time),
+            stop_time: Some(s.stop_time),
+            step: Some(s.step_size),
+        },
+        None => Baseline::default(),
+    };
+    let names: Vec<String> = system
+        .components()
+        .iter()
+        .enumerate()
+        .flat_map(|(ci, c)| (0..c.model().model_variables.len()).map(move |vi| (ci, vi)))
+        .map(|(component, variable)| {
+            system.variable_name(VarRef {
+                component,
+                variable,
+            })
+        })
+        .collect();
+    if paper_sweep_metric(names.iter().map(String::as_str)).is_none()
+        || certificate_metric(names.iter().map(String::as_str)).is_none()
+    {
+        return Err(format!(
+            "{}: tune --optimize needs the closed loop (instances `plant` and `controller` with \
+             the paper's variables), as target/fmu/ClosedLoop.ssp",
+            spec.system.display()
+        ));
+    }
+
+    // The settings: flags over the spec's [tune] over the defaults.
+    let seed = req.seed.unwrap_or(spec.seed);
+    spec.seed = seed;
+    let budget = req.budget.or(opts.budget).unwrap_or(DEFAULT_BUDGET);
+    let margin = req.margin.or(opts.margin).unwrap_or(DEFAULT_MARGIN);
+    if !(margin.is_finite() && margin >= 0.0) {
+        return Err(format!("the margin {margin} must be a non-negative number"));
+    }
+    let q_box = req.q_box.or(opts.q_box);
+    if let Some(r) = q_box
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(format!("--q-box {r}: must be a positive number of radians"));
+    }
+    let max_tv_ratio = req.max_tv_ratio.or(opts.max_tv_ratio).unwrap_or(1.0);
+    if !(max_tv_ratio.is_finite() && max_tv_ratio > 0.0) {
+        return Err(format!(
+            "--max-tv-ratio {max_tv_ratio}: must be a positive number"
+        ));
+    }
+    let per_joint = req.per_joint.or(opts.per_joint).unwrap_or(false);
+    let mut bounds = DEFAULT_BOUNDS;
+    for b in opts.bounds.iter().chain(&req.bounds) {
+        let k = GAIN_NAMES
+            .iter()
+            .position(|g| *g == b.name)
+            .expect("checked when parsed");
+        bounds[k] = (b.lo, b.hi);
+    }
+    let mut validation = spec.clone();
+    validation.seed = seed.wrapping_add(VALIDATION_SEED_OFFSET);
+    if let Some(n) = req.validation_samples.or(opts.validation_samples) {
+        validation.samples = n;
+    }
+
+    let mut tuner = Tuner {
+        system: &system,
+        baseline,
+        tuning: spec,
+        validation,
+        names,
+        jobs: req.jobs.max(1),
+        dims: Vec::new(),
+        start: Gains::default(),
+        q_box,
+        margin,
+    };
+    let plan = tuner.plan(tuner.tuning.clone(), vec![tuner.paper_metric()])?;
+    if plan.experiment().stop_time() <= 10.0 + 1e-9 {
+        return Err(format!(
+            "{file}: the runs stop at t = {} s, but the TV(u) constraint ({TV}) is taken over \
+             [10, 20] s: the runs must go past 10 s",
+            plan.experiment().stop_time()
+        ));
+    }
+    // The starting gains: what the spec's runs use.
+    let items = run_settings(&system, &plan.bindings(0))
+        .ok_or("the closed loop lacks a variable the certificate reads")?;
+    let items: Vec<&str> = items.iter().map(String::as_str).collect();
+    tuner.start = settings(&items)?.problem.gains;
+    drop(plan);
+
+    let mut notes = Vec::new();
+    let mut dims = Vec::new();
+    let mut x0 = Vec::new();
+    for (k, name) in GAIN_NAMES.iter().enumerate() {
+        let (lo, hi) = bounds[k];
+        let start = gain_values(&tuner.start, k);
+        if lo == hi {
+            // Fixed: the start takes the value too, so the search never moves it.
+            set_gain(&mut tuner.start, k, None, lo);
+            if start.iter().any(|&v| v != lo) {
+                notes.push(format!("{name} is fixed at {lo} (bounds lo = hi)"));
+            }
+            continue;
+        }
+        let joints: Vec<Option<usize>> = if per_joint && k > 0 {
+            (0..3).map(Some).collect()
+        } else {
+            vec![None]
+        };
+        for joint in joints {
+            let d = Dimension {
+                name: match joint {
+                    Some(i) => format!("{name}[{}]", i + 1),
+                    None => (*name).to_owned(),
+                },
+                gain: k,
+                joint,
+                lo,
+                hi,
+                log: lo > 0.0,
+            };
+            let v = match joint {
+                Some(i) => start[i],
+                None if d.log => (start.iter().map(|v| v.max(lo).ln()).sum::<f64>() / 3.0).exp(),
+                None => start.iter().sum::<f64>() / 3.0,
+            };
+            if start.iter().any(|&s| s < lo || s > hi) {
+                notes.push(format!(
+                    "the starting {} = {v} lies outside its bounds [{lo}, {hi}]; the search \
+                     starts from the nearest bound",
+                    d.name
+                ));
+            }
+            x0.push(d.coordinate(v));
+            dims.push(d);
+        }
+    }
+    if dims.is_empty() {
+        return Err("nothing to tune: every gain is fixed by its bounds (lo = hi)".to_owned());
+    }
+    tuner.dims = dims;
+    let n = tuner.dims.len();
+    let lambda = 4 + (3.0 * (n as f64).ln()).floor() as usize;
+    if budget < 1 + lambda {
+        return Err(format!(
+            "--budget {budget}: the optimiser needs at least one generation of {lambda} \
+             candidates besides the start ({} in all) for {n} tuned values",
+            1 + lambda
+        ));
+    }
+    let generations = (budget - 1) / lambda;
+
+    // The certificate's data of each run (the plant bounds do not depend on the gains).
+    let tuning_certs = tuner.certificates(&tuner.tuning)?;
+    let validation_certs = tuner.certificates(&tuner.validation)?;
+
+    // The start: evaluation 0, which sets the TV(u) limit.
+    let search_started = Instant::now();
+    let evaluate_gains = |gains: &Gains| -> Result<Candidate, String> {
+        let runs = tuner.run(&tuner.tuning, gains, vec![tuner.paper_metric()])?;
+        let (err, tv) = (runs.column(OBJECTIVE), runs.column(TV));
+        let failed = err
+            .iter()
+            .zip(&tv)
+            .filter(|(e, t)| !(e.is_finite() && t.is_finite()))
+            .count();
+        let (certified, cert_violation) = match q_box {
+            Some(_) => {
+                let (c, v) = Tuner::box_verdict(gains, &tuning_certs);
+                (Some(c), v)
+            }
+            None => (None, 0.0),
+        };
+        Ok(Candidate {
+            index: 0,
+            gains: GainValues::from(gains),
+            p95_error: p95(&err),
+            p95_tv: p95(&tv),
+            failed_runs: failed,
+            failed_fraction: failed as f64 / err.len().max(1) as f64,
+            certified_runs: certified,
+            cert_violation,
+            feasible: false,
+            violation: f64::INFINITY,
+            fitness: f64::INFINITY,
+        })
+    };
+    let mut first = evaluate_gains(&tuner.start)?;
+    if first.failed_runs > 0 || !first.p95_tv.is_finite() {
+        return Err(format!(
+            "{file}: {} of the starting gains' {} runs fail or give no {OBJECTIVE}/{TV}, so \
+             there is no TV(u) limit to keep (look at them with rise-cosim sweep)",
+            first.failed_runs,
+            tuner.tuning.runs()
+        ));
+    }
+    let tv_limit = first.p95_tv * max_tv_ratio;
+    first.rank(tv_limit);
+    let total = 1 + generations * lambda;
+    progress(&first, total);
+    let mut history = vec![first];
+
+    let mut error: Option<String> = None;
+    let termination = {
+        let mut objective = |x: &cmaes::DVector<f64>| -> f64 {
+            if error.is_some() {
+                return f64::NAN;
+            }
+            let xs: Vec<f64> = x.iter().copied().collect();
+            let distance: f64 = xs.iter().map(|v| (v - v.clamp(0.0, 1.0)).powi(2)).sum();
+            let gains = tuner.gains_of(&xs);
+            match evaluate_gains(&gains) {
+                Ok(mut c) => {
+                    c.index = history.len();
+                    c.rank(tv_limit);
+                    let fitness = c.fitness + 100.0 * distance;
+                    progress(&c, total);
+                    history.push(c);
+                    fitness
+                }
+                Err(e) => {
+                    error = Some(e);
+                    f64::NAN
+                }
+            }
+        };
+        let mut state = cmaes::CMAESOptions::new(x0.clone(), INITIAL_STEP)
+            .mode(cmaes::Mode::Minimize)
+            .seed(seed)
+            .population_size(lambda)
+            .max_generations(generations)
+            .max_function_evals(generations * lambda)
+            .build(&mut objective)
+            .map_err(|e| format!("the optimiser refused its options: {e:?}"))?;
+        loop {
+            if let Some(data) = state.next() {
+                break data
+                    .reasons
+                    .iter()
+                    .map(|r| format!("{r:?}"))
+                    .collect::<Vec<_>>();
+            }
+        }
+    };
+    if let Some(e) = error {
+        return Err(e);
+    }
+    let search_seconds = search_started.elapsed().as_secs_f64();
+
+    // The result: the best feasible candidate, else the least violating.
+    let best = history
+        .iter()
+        .filter(|c| c.feasible)
+        .min_by(|a, b| a.p95_error.total_cmp(&b.p95_error))
+        .or_else(|| {
+            history
+                .iter()
+                .min_by(|a, b| a.violation.total_cmp(&b.violation))
+        })
+        .map(|c| c.index)
+        .unwrap_or(0);
+    let feasible = history[best].feasible;
+    if !feasible {
+        notes.push(
+            "no candidate met every constraint: the result is the least violating one".to_owned(),
+        );
+    }
+    let tuned = Gains::from(&history[best].gains);
+
+    let certs = [&tuning_certs[..], &validation_certs[..]];
+    let mut sets = vec![
+        tuner.report("start", &tuner.start, certs)?,
+        tuner.report("tuned", &tuned, certs)?,
+    ];
+    for (name, gains) in &req.compare {
+        sets.push(tuner.report(name, gains, certs)?);
+    }
+    Ok(Outcome {
+        spec: req.spec.clone(),
+        seed,
+        validation_seed: tuner.validation.seed,
+        tuning_runs: tuner.tuning.runs(),
+        validation_runs: tuner.validation.runs(),
+        per_joint,
+        q_box,
+        margin,
+        tv_limit,
+        max_tv_ratio,
+        budget,
+        dimensions: tuner.dims.clone(),
+        history,
+        best,
+        feasible,
+        termination,
+        notes,
+        sets,
+        search_seconds,
+        total_seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// The gains as `--set controller.NAME=value` arguments, one a line.
+pub fn set_lines(g: &Gains) -> Vec<String> {
+    gain_settings(g)
+        .into_iter()
+        .map(|(n, v)| format!("--set {n}={v}"))
+        .collect()
+}
+
+/// The gains as a sweep spec's `[set]` table.
+pub fn spec_set_table(g: &Gains) -> String {
+    let mut out = String::from("[set]\n");
+    for (n, v) in gain_settings(g) {
+        out.push_str(&format!("\"{n}\" = {v:?}\n"));
+    }
+    out
+}
+
+fn sci(v: f64) -> String {
+    if v.is_finite() {
+        crate::report::scientific(v)
+    } else {
+        "-".to_owned()
+    }
+}
+
+fn box_text(b: Option<f64>) -> String {
+    match b {
+        Some(r) if r >= PI => "global".to_owned(),
+        Some(r) => format!("{r:.3} rad"),
+        None => "none".to_owned(),
+    }
+}
+
+fn gains_text(g: &GainValues) -> String {
+    let a = |v: &[f64; 3]| {
+        if v[0] == v[1] && v[1] == v[2] {
+            format!("{:.4}", v[0])
+        } else {
+            format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2])
+        }
+    };
+    format!(
+        "alpha = {:.4}, K1 = {}, K2 = {}, K3 = {}, K_I = {}, K_rho = {}",
+        g.alpha,
+        a(&g.K1),
+        a(&g.K2),
+        a(&g.K3),
+        a(&g.K_I),
+        a(&g.K_rho)
+    )
+}
+
+/// The human-readable report.
+pub fn format_text(o: &Outcome) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "tune --optimize {}: CMA-ES over {} values ({}), {} candidates of {} runs each \
+         (budget {}), seed {}; validation: {} runs, seed {}",
+        o.spec.display(),
+        o.dimensions.len(),
+        if o.per_joint {
+            "per joint"
+        } else {
+            "shared by the joints"
+        },
+        o.history.len(),
+        o.tuning_runs,
+        o.budget,
+        o.seed,
+        o.validation_runs,
+        o.validation_seed
+    );
+    let _ = writeln!(
+        s,
+        "objective: p95 of {OBJECTIVE}; constraints: p95 of {TV} <= {} ({} x the start's){}; \
+         feasibility ranking",
+        sci(o.tv_limit),
+        o.max_tv_ratio,
+        match o.q_box {
+            Some(r) => format!(
+                ", Proposition 1 over |q_i| <= {r} rad for every run's plant with margin {}",
+                o.margin
+            ),
+            None => String::new(),
+        }
+    );
+    for d in &o.dimensions {
+        let _ = writeln!(
+            s,
+            "  {:<9} in [{}, {}] ({})",
+            d.name,
+            d.lo,
+            d.hi,
+            if d.log { "log" } else { "linear" }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "stopped: {} after {:.1} s; the result is candidate {} ({})",
+        o.termination.join(", "),
+        o.search_seconds,
+        o.best,
+        if o.feasible {
+            "feasible"
+        } else {
+            "NOT feasible"
+        }
+    );
+    for n in &o.notes {
+        let _ = writeln!(s, "note: {n}");
+    }
+    let _ = writeln!(s);
+    for set in &o.sets {
+        let _ = writeln!(s, "{:<8} {}", set.name, gains_text(&set.gains));
+    }
+    for (title, draw) in [("tuning draw", 0), ("validation draw", 1)] {
+        let _ = writeln!(s);
+        let first = if draw == 0 {
+            &o.sets[0].tuning
+        } else {
+            &o.sets[0].validation
+        };
+        let _ = writeln!(
+            s,
+            "{title} (seed {}, {} runs): p95 / max over the runs",
+            first.seed, first.runs
+        );
+        let _ = write!(s, "{:<10}{:>4}", "gains", "ok");
+        for m in PAPER_METRICS {
+            let _ = write!(s, " {:>23}", m);
+        }
+        let _ = writeln!(s);
+        for set in &o.sets {
+            let d = if draw == 0 {
+                &set.tuning
+            } else {
+                &set.validation
+            };
+            let _ = write!(s, "{:<10}{:>4}", set.name, d.ok);
+            for m in &d.metrics {
+                let _ = write!(s, " {:>11} {:>11}", sci(m.p95), sci(m.max));
+            }
+            let _ = writeln!(s);
+        }
+        let _ = writeln!(
+            s,
+            "certificate (runs of {}): global / own box{} / some box; smallest certified box",
+            first.runs,
+            match o.q_box {
+                Some(r) => format!(" / |q_i| <= {r} with margin {}", o.margin),
+                None => String::new(),
+            }
+        );
+        for set in &o.sets {
+            let d = if draw == 0 {
+                &set.tuning
+            } else {
+                &set.validation
+            };
+            let _ = writeln!(
+                s,
+                "  {:<8} {:>3} / {:>3}{} / {:>3}; {}",
+                set.name,
+                d.cert_global,
+                d.cert_own_box,
+                d.cert_q_box
+                    .map(|c| format!(" / {c:>3}"))
+                    .unwrap_or_default(),
+                d.with_certified_box,
+                box_text(d.min_certified_box)
+            );
+        }
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "certified box of the nominal plant (rise-cosim gains):");
+    for set in &o.sets {
+        let _ = writeln!(
+            s,
+            "  {:<8} {}",
+            set.name,
+            box_text(set.nominal_certified_box)
+        );
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "the tuned gains, for simulate:");
+    let _ = writeln!(s, "  {}", set_lines(&o.tuned()).join(" "));
+    let _ = writeln!(s, "and for a sweep spec:");
+    for line in spec_set_table(&o.tuned()).lines() {
+        let _ = writeln!(s, "  {line}");
+    }
+    s
+}
+
+/// The outcome as one JSON object (the [`Outcome`]'s fields; NaN and infinities as null).
+pub fn to_json(o: &Outcome) -> String {
+    let mut v = serde_json::to_value(o).unwrap_or(serde_json::Value::Null);
+    if let serde_json::Value::Object(map) = &mut v {
+        map.insert(
+            "tuned".to_owned(),
+            serde_json::to_value(GainValues::from(&o.tuned())).unwrap_or_default(),
+        );
+        map.insert(
+            "set".to_owned(),
+            serde_json::Value::Array(
+                gain_settings(&o.tuned())
+                    .into_iter()
+                    .map(|(n, x)| serde_json::Value::String(format!("{n}={x}")))
+                    .collect(),
+            ),
+        );
+    }
+    serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dimensions_map_both_ways() {
+        for (lo, hi) in [(1.0, 1000.0), (0.0, 50.0)] {
+            let d = Dimension {
+                name: "K1".into(),
+                gain: 1,
+                joint: None,
+                lo,
+                hi,
+                log: lo > 0.0,
+            };
+            assert_eq!(d.value(0.0), lo);
+            assert!((d.value(1.0) - hi).abs() < 1e-9 * hi);
+            assert_eq!(d.value(-3.0), lo, "projected into the bounds");
+            for v in [lo, 7.5, 31.0, hi] {
+                assert!(
+                    (d.value(d.coordinate(v)) - v).abs() < 1e-9 * v.max(1.0),
+                    "{v}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bounds_are_checked() {
+        assert!(BoundSetting::parse("K1=1:500").is_ok());
+        assert!(
+            BoundSetting::parse("K1=5:5").is_ok(),
+            "lo = hi fixes a gain"
+        );
+        for (text, words) in [
+            ("K1=500:1", "above the upper bound"),
+            ("K1=-1:5", "negative"),
+            ("alpha=0:5", "alpha must stay positive"),
+            ("Kx=1:5", "not a tuned gain"),
+            ("K1=1..5", "expected NAME=LO:HI"),
+            ("K1=nan:5", "finite"),
+        ] {
+            let e = BoundSetting::parse(text).expect_err(text);
+            assert!(e.contains(words), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn spec_section_is_read_and_checked() {
+        let f = Path::new("x.toml");
+        let o = spec_options(
+            "system = \"a.ssp\"\n[tune]\nper_joint = true\nbudget = 40\n[tune.bounds]\nK_rho = [10, 500]\n",
+            f,
+        )
+        .unwrap();
+        assert_eq!(o.per_joint, Some(true));
+        assert_eq!(o.budget, Some(40));
+        assert_eq!(o.bounds[0].name, "K_rho");
+        assert_eq!((o.bounds[0].lo, o.bounds[0].hi), (10.0, 500.0));
+        let e = spec_options("[tune]\nbudjet = 3\n", f).unwrap_err();
+        assert!(e.contains("x.toml:1 [tune]") && e.contains("budget"), "{e}");
+        let e = spec_options("[tune.bounds]\nK1 = [9, 2]\n", f).unwrap_err();
+        assert!(e.contains("above the upper bound"), "{e}");
+    }
+
+    #[test]
+    fn gains_become_settings() {
+        let g = Gains::default();
+        let s = gain_settings(&g);
+        assert_eq!(s.len(), 16);
+        assert_eq!(s[0], ("controller.alpha".to_owned(), g.alpha));
+        assert_eq!(s[15], ("controller.K_rho[3]".to_owned(), g.k_rho[2]));
+        let mut h = g;
+        set_gain(&mut h, 5, Some(1), 7.0);
+        assert_eq!(h.k_rho, [g.k_rho[0], 7.0, g.k_rho[2]]);
+    }
+}
