@@ -187,7 +187,8 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
         }),
         _ => None,
     };
-    let spec = Spec::load(&spec_path)?;
+    // A spec may also hold `rise-cosim tune --optimize`'s [tune] table.
+    let spec = Spec::load_with_extensions(&spec_path, &[rise_cosim::tune_opt::SPEC_SECTION])?;
     let scenario = spec
         .scenario
         .as_deref()

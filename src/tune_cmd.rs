@@ -110,6 +110,11 @@ pub struct TuneArgs {
     /// `tune --ssv`; gains it lacks keep the FMU's defaults): NAME=FILE.ssv. Repeatable.
     #[arg(long, value_name = "NAME=FILE.ssv", requires = "optimize")]
     compare: Vec<String>,
+    /// --optimize: start the search at these gains (an .ssv as for --compare, e.g. the
+    /// (a)-(d) gains of `tune --q-box R --ssv`) instead of the spec's; the TV(u) limit stays
+    /// the spec's gains'.
+    #[arg(long, value_name = "FILE.ssv", requires = "optimize")]
+    initial: Option<String>,
     /// --optimize: write progress.png and errors.png into DIR.
     #[arg(long, value_name = "DIR", requires = "optimize")]
     plots: Option<PathBuf>,
@@ -125,11 +130,8 @@ pub struct TuneArgs {
 }
 
 /// The gains of an .ssv of controller parameters, over the FMU's defaults.
-fn gains_from_ssv(text: &str) -> Result<(String, Gains), Failure> {
-    let bad = |m: String| Failure::new(Exit::Load, format!("--compare {text}: {m}"));
-    let (name, file) = text
-        .split_once('=')
-        .ok_or_else(|| bad("expected NAME=FILE.ssv".to_owned()))?;
+fn gains_from_ssv(flag: &str, file: &str) -> Result<Gains, Failure> {
+    let bad = |m: String| Failure::new(Exit::Load, format!("{flag} {file}: {m}"));
     let path = PathBuf::from(file);
     let params = cosim::ssp::read_ssv(&path, &path).map_err(|e| bad(e.to_string()))?;
     let mut items: Vec<String> = Vec::new();
@@ -160,12 +162,37 @@ fn gains_from_ssv(text: &str) -> Result<(String, Gains), Failure> {
     }
     let items: Vec<&str> = items.iter().map(String::as_str).collect();
     let s = rise_certificate::cli::settings(&items).map_err(bad)?;
-    Ok((name.to_owned(), s.problem.gains))
+    Ok(s.problem.gains)
 }
 
 /// Runs `rise-cosim tune`.
 pub fn run(a: TuneArgs) -> Result<(), Failure> {
     let Some(spec) = a.optimize else {
+        // clap lets a flag that requires --optimize through when a flag that conflicts with
+        // --optimize (--scenario, --set, ...) is given, so check here.
+        let only = [
+            ("--budget", a.budget.is_some()),
+            ("--seed", a.seed.is_some()),
+            ("--per-joint", a.per_joint),
+            ("--bound", !a.bounds.is_empty()),
+            ("--max-tv-ratio", a.max_tv_ratio.is_some()),
+            ("--validation-samples", a.validation_samples.is_some()),
+            ("--compare", !a.compare.is_empty()),
+            ("--initial", a.initial.is_some()),
+            ("--plots", a.plots.is_some()),
+            ("--jobs", a.jobs.is_some()),
+            ("--json", a.json),
+            ("--quiet", a.quiet),
+        ];
+        if let Some((flag, _)) = only.iter().find(|(_, given)| *given) {
+            return Err(Failure {
+                code: 2,
+                message: format!(
+                    "{flag} belongs to tune --optimize SPEC.toml (the procedure (a)-(d) has no \
+                     such option; see `rise-cosim tune --help`)"
+                ),
+            });
+        }
         let items = certificate_settings(a.scenario.as_deref(), &a.set)?;
         let items: Vec<&str> = items.iter().map(String::as_str).collect();
         let (text, xml) = rise_certificate::cli::tune_command(
@@ -188,9 +215,21 @@ pub fn run(a: TuneArgs) -> Result<(), Failure> {
     let compare = a
         .compare
         .iter()
-        .map(|c| gains_from_ssv(c))
+        .map(|c| match c.split_once('=') {
+            Some((name, file)) => Ok((name.to_owned(), gains_from_ssv("--compare", file)?)),
+            None => Err(Failure::new(
+                Exit::Load,
+                format!("--compare {c}: expected NAME=FILE.ssv"),
+            )),
+        })
         .collect::<Result<Vec<_>, _>>()?;
+    let initial = a
+        .initial
+        .as_deref()
+        .map(|f| gains_from_ssv("--initial", f))
+        .transpose()?;
     let req = Request {
+        initial,
         spec,
         budget: a.budget,
         seed: a.seed,

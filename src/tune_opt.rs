@@ -27,16 +27,18 @@
 //!   check is then a few microseconds per run. (3) Every run ends `ok` with finite metrics.
 //! - **Constraint handling: feasibility ranking** (Deb's rules), which a rank-based
 //!   optimiser applies exactly: a feasible candidate's fitness is log10 of its objective; an
-//!   infeasible one's is 1000 plus its violation (the relative TV excess plus the summed
-//!   negative relative margins of the certificate's conditions, averaged over the runs); a
+//!   infeasible one's is 1000 plus its violation (the relative TV excess plus, averaged over
+//!   the runs, the sum over the failed conditions of ln(1 + (rhs − lhs)/max(|rhs|, 1))); a
 //!   candidate with failed runs scores 2000 plus the fraction that failed. So every feasible
 //!   candidate ranks above every infeasible one, feasible ones by objective, infeasible ones
 //!   by violation. A point outside [0, 1] is evaluated at its projection and pays
 //!   100·(distance)² on top.
 //! - **The optimiser** is CMA-ES from the `cmaes` crate (seeded; default population
 //!   4 + ⌊3 ln n⌋, initial step 0.15 in x), started at the starting gains (projected into
-//!   the bounds). The budget counts every candidate run on the tuning draw, the start
-//!   included: 1 + λ·⌊(budget − 1)/λ⌋ evaluations. The result is the best feasible candidate
+//!   the bounds), or at `initial` (e.g. the gains of the procedure (a)-(d), for a box
+//!   constraint the paper's gains are far from). The budget counts every candidate run on
+//!   the tuning draw, the start (and the initial point) included: f + λ·⌊(budget − f)/λ⌋
+//!   evaluations, f = 1 or 2. The result is the best feasible candidate
 //!   evaluated (not the distribution's mean), or, when none is feasible, the least
 //!   violating, flagged as such.
 //! - **Reproducibility.** `seed` (default: the spec's) is the draws' seed and the
@@ -217,6 +219,9 @@ pub struct Request {
     pub jobs: usize,
     /// Other gain sets to report beside the start and the result: (name, gains).
     pub compare: Vec<(String, Gains)>,
+    /// Where the search starts (default: the starting gains); the TV(u) limit stays the
+    /// starting gains'. It is evaluated as the second candidate.
+    pub initial: Option<Gains>,
 }
 
 /// The spec's `[tune]` table.
@@ -655,6 +660,18 @@ struct RunCertificate {
     boxed: Option<Scalars>,
 }
 
+/// How far a failed condition is from holding: ln(1 + (rhs − lhs) / max(|rhs|, 1)). Zero at
+/// the boundary and growing without saturating (a margin relative to the condition's own
+/// size would be −1 for every failure of a condition with rhs = 0, such as λm{Q} > 0, and
+/// would give the optimiser no direction).
+fn condition_violation(c: &rise_certificate::Condition) -> f64 {
+    let gap = c.rhs - c.lhs;
+    if !gap.is_finite() {
+        return 10.0;
+    }
+    (gap.max(0.0) / c.rhs.abs().max(1.0)).ln_1p()
+}
+
 /// The tuner: a loaded system, the two draws, the bounds.
 struct Tuner<'a> {
     system: &'a System,
@@ -664,7 +681,10 @@ struct Tuner<'a> {
     names: Vec<String>,
     jobs: usize,
     dims: Vec<Dimension>,
+    /// The spec's gains: the first candidate, whose p95 TV(u) sets the limit.
     start: Gains,
+    /// What every candidate has where the search does not move it (fixed gains).
+    base: Gains,
     q_box: Option<f64>,
     margin: f64,
 }
@@ -766,10 +786,8 @@ impl<'a> Tuner<'a> {
                         violation += e
                             .conditions
                             .iter()
-                            .map(|c| {
-                                let m = c.relative_margin();
-                                if m.is_finite() { (-m).max(0.0) } else { 1.0 }
-                            })
+                            .filter(|c| !c.holds)
+                            .map(condition_violation)
                             .sum::<f64>()
                             .max(1e-6);
                     }
@@ -782,7 +800,7 @@ impl<'a> Tuner<'a> {
     }
 
     fn gains_of(&self, x: &[f64]) -> Gains {
-        let mut g = self.start;
+        let mut g = self.base;
         for (d, &xi) in self.dims.iter().zip(x) {
             set_gain(&mut g, d.gain, d.joint, d.value(xi));
         }
@@ -982,6 +1000,7 @@ pub fn optimize(
         jobs: req.jobs.max(1),
         dims: Vec::new(),
         start: Gains::default(),
+        base: Gains::default(),
         q_box,
         margin,
     };
@@ -998,6 +1017,7 @@ pub fn optimize(
         .ok_or("the closed loop lacks a variable the certificate reads")?;
     let items: Vec<&str> = items.iter().map(String::as_str).collect();
     tuner.start = settings(&items)?.problem.gains;
+    tuner.base = req.initial.unwrap_or(tuner.start);
     drop(plan);
 
     let mut notes = Vec::new();
@@ -1005,10 +1025,10 @@ pub fn optimize(
     let mut x0 = Vec::new();
     for (k, name) in GAIN_NAMES.iter().enumerate() {
         let (lo, hi) = bounds[k];
-        let start = gain_values(&tuner.start, k);
+        let start = gain_values(req.initial.as_ref().unwrap_or(&tuner.start), k);
         if lo == hi {
-            // Fixed: the start takes the value too, so the search never moves it.
-            set_gain(&mut tuner.start, k, None, lo);
+            // Fixed: every candidate has it at that value (the start keeps its own).
+            set_gain(&mut tuner.base, k, None, lo);
             if start.iter().any(|&v| v != lo) {
                 notes.push(format!("{name} is fixed at {lo} (bounds lo = hi)"));
             }
@@ -1053,14 +1073,20 @@ pub fn optimize(
     tuner.dims = dims;
     let n = tuner.dims.len();
     let lambda = 4 + (3.0 * (n as f64).ln()).floor() as usize;
-    if budget < 1 + lambda {
+    let fixed = 1 + usize::from(req.initial.is_some());
+    if budget < fixed + lambda {
         return Err(format!(
             "--budget {budget}: the optimiser needs at least one generation of {lambda} \
-             candidates besides the start ({} in all) for {n} tuned values",
-            1 + lambda
+             candidates besides the start{} ({} in all) for {n} tuned values",
+            if fixed > 1 {
+                " and the initial point"
+            } else {
+                ""
+            },
+            fixed + lambda
         ));
     }
-    let generations = (budget - 1) / lambda;
+    let generations = (budget - fixed) / lambda;
 
     // The certificate's data of each run (the plant bounds do not depend on the gains).
     let tuning_certs = tuner.certificates(&tuner.tuning)?;
@@ -1108,9 +1134,16 @@ pub fn optimize(
     }
     let tv_limit = first.p95_tv * max_tv_ratio;
     first.rank(tv_limit);
-    let total = 1 + generations * lambda;
+    let total = fixed + generations * lambda;
     progress(&first, total);
     let mut history = vec![first];
+    if req.initial.is_some() {
+        let mut c = evaluate_gains(&tuner.gains_of(&x0))?;
+        c.index = 1;
+        c.rank(tv_limit);
+        progress(&c, total);
+        history.push(c);
+    }
 
     let mut error: Option<String> = None;
     let termination = {
