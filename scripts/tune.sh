@@ -48,7 +48,7 @@ for fig in fig4 fig2; do
     step "$fig: the procedure (a)-(d) ($scenario), global and over |q_i| <= 1"
     "$cli" tune --scenario "$scenario" --ssv "$work/$fig-ad.ssv" >"$work/$fig-ad.txt"
     "$cli" tune --scenario "$scenario" --q-box 1 --ssv "$work/$fig-ad-q1.ssv" >"$work/$fig-ad-q1.txt"
-    compare=(--compare "(a)-(d)=$work/$fig-ad.ssv" --compare "(a)-(d) q<=1=$work/$fig-ad-q1.ssv")
+    compare=(--compare "(a)-(d)=$work/$fig-ad.ssv" --compare "(a)-(d) box 1=$work/$fig-ad-q1.ssv")
     for run in plain q1 q1-tv; do
         extra=()
         case $run in

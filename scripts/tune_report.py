@@ -123,7 +123,7 @@ def main():
     p("  candidate ranks above every infeasible one) inside CMA-ES (crate `cmaes`).")
     p(f"- **Budget**: {first['budget']} candidates per search, seed {first['seed']}.")
     p("- **Gain sets compared**: *paper* (the scenario's gains), *(a)-(d)* (`rise-cosim tune --scenario S`:")
-    p("  the procedure (a)-(d), global certificate, margin 0.1), *(a)-(d) q<=1* (the same over")
+    p("  the procedure (a)-(d), global certificate, margin 0.1), *(a)-(d) box 1* (the same over")
     p("  |q_i| ≤ 1 rad), *optimised* (this search).")
     p()
     p("The certificate columns count validation runs whose own plant, disturbance and reference satisfy")
@@ -143,7 +143,7 @@ def main():
             p(f"### {fig}, {run}: {what}")
             p()
             p(f"`rise-cosim tune --optimize examples/tune-{fig}.toml"
-              + (" --q-box 1 --initial (a)-(d) q<=1" if run != "plain" else "")
+              + (" --q-box 1 --initial (a)-(d) box 1" if run != "plain" else "")
               + (" --max-tv-ratio 1000" if run == "q1-tv" else "")
               + "`: "
               + f"{len(o['history'])} candidates in {o['search_seconds']:.0f} s, stopped by "
