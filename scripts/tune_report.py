@@ -211,6 +211,36 @@ def main():
         line += "; " + ("feasible on the tuning draw." if o["feasible"] else "**no feasible candidate found** within the budget.")
         p(line)
     p()
+    p("**Is there a gain set certified over |q_i| ≤ 1 rad (the box Fig. 4's motion visits), and what")
+    p("does it cost?**")
+    p()
+    for fig, _, title in FIGS:
+        q1, q1tv = data[(fig, "q1")], data[(fig, "q1-tv")]
+        s0 = next(s for s in q1tv["sets"] if s["name"] == "start")
+        e0 = metric(s0["validation"], "max_abs_e_last5s")["p95"]
+        tv0 = metric(s0["validation"], "tv_u_per_s")["p95"]
+        words = f"- {title}: "
+        if q1["feasible"]:
+            t = next(s for s in q1["sets"] if s["name"] == "tuned")
+            words += ("within the paper's TV(u), yes: the search found gains that certify every "
+                      f"tuning plant over |q_i| ≤ 1 (validation: {t['validation']['cert_q_box']} of "
+                      f"{t['validation']['runs']}), with validation p95 max|e| "
+                      f"{sci(metric(t['validation'], 'max_abs_e_last5s')['p95'])} rad against the paper's {sci(e0)}. ")
+        else:
+            words += ("within the paper's TV(u), no gain set was found: every candidate that certifies "
+                      "the plants over the box varies the torque more than the paper's gains do. ")
+        if q1tv["feasible"]:
+            t = next(s for s in q1tv["sets"] if s["name"] == "tuned")
+            e1 = metric(t["validation"], "max_abs_e_last5s")["p95"]
+            tv1 = metric(t["validation"], "tv_u_per_s")["p95"]
+            words += (f"Without the TV(u) limit, yes: certified over |q_i| ≤ 1 on every tuning plant "
+                      f"and on {t['validation']['cert_q_box']} of {t['validation']['runs']} validation plants; "
+                      f"it costs p95 TV(u) {sci(tv1)} N.m/s, × {tv1 / tv0:.3g} the paper's gains' {sci(tv0)}, "
+                      f"for a validation p95 max|e| of {sci(e1)} rad (paper: {sci(e0)}).")
+        else:
+            words += "Even without the TV(u) limit, the search found no gain set certified over the box for every tuning plant."
+        p(words)
+    p()
     p("Read with the limits of the method in mind:")
     p()
     p("- The objective and the constraints are estimated from a finite draw; the validation draw")

@@ -1211,6 +1211,17 @@ pub fn optimize(
         );
     }
     let tuned = Gains::from(&history[best].gains);
+    for d in &tuner.dims {
+        let v = gain_values(&tuned, d.gain)[d.joint.unwrap_or(0)];
+        for (edge, b) in [("lower", d.lo), ("upper", d.hi)] {
+            if (v - b).abs() <= 1e-9 * b.abs().max(1.0) {
+                notes.push(format!(
+                    "the tuned {} = {v} is at its {edge} bound: wider bounds may do better",
+                    d.name
+                ));
+            }
+        }
+    }
 
     let certs = [&tuning_certs[..], &validation_certs[..]];
     let mut sets = vec![

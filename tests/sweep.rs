@@ -201,6 +201,27 @@ fn a_full_spec_is_read_as_written() {
 }
 
 #[test]
+fn a_front_end_may_name_tables_of_its_own() {
+    let text = "system = \"a.fmu\"\nsamples = 2\n[mine]\nanything = [1, 2]\n";
+    let e = parse(text).expect_err("an unknown table");
+    assert!(
+        e.contains("x.toml:3:") && e.contains("unknown key `mine`"),
+        "{e}"
+    );
+    let spec = Spec::parse_with_extensions(text, Path::new("/specs/x.toml"), &["mine"])
+        .expect("`mine` is the front end's");
+    assert_eq!(spec.samples, 2);
+    let e = Spec::parse_with_extensions(
+        "system = \"a.fmu\"\nmien = 1\n",
+        Path::new("x.toml"),
+        &["mine"],
+    )
+    .expect_err("a misspelt extension")
+    .to_string();
+    assert!(e.contains("did you mean `mine`"), "{e}");
+}
+
+#[test]
 fn every_refusal_names_the_line_and_what_was_meant() {
     let cases: &[(&str, &[&str])] = &[
         (
