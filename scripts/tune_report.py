@@ -227,8 +227,14 @@ def main():
                       f"{t['validation']['runs']}), with validation p95 max|e| "
                       f"{sci(metric(t['validation'], 'max_abs_e_last5s')['p95'])} rad against the paper's {sci(e0)}. ")
         else:
-            words += ("within the paper's TV(u), no gain set was found: every candidate that certifies "
-                      "the plants over the box varies the torque more than the paper's gains do. ")
+            h = q1["history"]
+            best = h[q1["best"]]
+            both = sum(1 for c in h if c["certified_runs"] == q1["tuning_runs"])
+            words += (f"within the paper's TV(u), the search found none: of its {len(h)} candidates, "
+                      f"{both} certify every tuning plant over the box, and none of those keeps p95 TV(u) "
+                      f"≤ {sci(q1['tv_limit'])} N.m/s; the least violating one certifies "
+                      f"{best['certified_runs']} of {q1['tuning_runs']} tuning plants at p95 TV(u) "
+                      f"{sci(best['p95_tv'])}. ")
         if q1tv["feasible"]:
             t = next(s for s in q1tv["sets"] if s["name"] == "tuned")
             e1 = metric(t["validation"], "max_abs_e_last5s")["p95"]
@@ -250,8 +256,11 @@ def main():
     p("- CMA-ES is a local, stochastic search with a small budget: a better gain set may exist.")
     p("  `--seed` makes the result reproducible, not optimal.")
     p("- Proposition 1 is a sufficient condition with conservative constants (k_g1, k_g2 over the")
-    p("  box, the bounds (48)-(49) on ḟ, f̈): gains it certifies need large K_I, K3, K_rho, which at")
-    p("  1 ms sampling cost torque variation; gains that perform best are generally not certified.")
+    p("  box, the bounds (48)-(49) on ḟ, f̈): the gains it certifies need large K3 and K_I (and, for")
+    p("  tracking, K_rho against the reference's ḟ, f̈), which at 1 ms sampling cost torque variation;")
+    p("  the tables above say how much. Gains that perform well need not be certified (the paper's")
+    p("  are not), and the certificate says nothing of sampling: every figure here is at h = 1 ms.")
+    p("- A tuned gain at its bound (the notes) means the bounds, not the search, limited it.")
     p("- A box certificate (|q_i| ≤ R) concerns only trajectories that stay in the box; nothing here")
     p("  proves that they do, though the *own box* column shows where each run actually went.")
 
