@@ -121,7 +121,9 @@ def main():
     p("  most the paper's gains'; optionally Proposition 1 over |q_i| ≤ R for every sampled plant's own")
     p("  constants with relative margin 0.1; every run ends ok. Feasibility ranking (every feasible")
     p("  candidate ranks above every infeasible one) inside CMA-ES (crate `cmaes`).")
-    p(f"- **Budget**: {first['budget']} candidates per search, seed {first['seed']}.")
+    p(f"- **Budget**: {first['budget']} candidates per search, seed {first['seed']}. The times below are wall")
+    p("  times on this project's machine (2 cores, shared with other jobs), so they vary from run to run;")
+    p("  the gains and figures do not (`--seed` fixes them).")
     p("- **Gain sets compared**: *paper* (the scenario's gains), *(a)-(d)* (`rise-cosim tune --scenario S`:")
     p("  the procedure (a)-(d), global certificate, margin 0.1), *(a)-(d) box 1* (the same over")
     p("  |q_i| ≤ 1 rad), *optimised* (this search).")
@@ -231,7 +233,7 @@ def main():
             best = h[q1["best"]]
             both = sum(1 for c in h if c["certified_runs"] == q1["tuning_runs"])
             words += (f"within the paper's TV(u), the search found none: of its {len(h)} candidates, "
-                      f"{both} certify every tuning plant over the box, and none of those keeps p95 TV(u) "
+                      f"{both} {'certifies' if both == 1 else 'certify'} every tuning plant over the box, and none of those keeps p95 TV(u) "
                       f"≤ {sci(q1['tv_limit'])} N.m/s; the least violating one certifies "
                       f"{best['certified_runs']} of {q1['tuning_runs']} tuning plants at p95 TV(u) "
                       f"{sci(best['p95_tv'])}. ")
