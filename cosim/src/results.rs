@@ -51,14 +51,15 @@ impl RowSink for NullSink {
 }
 
 /// Formats `x` so that `x.to_string().parse::<f64>()` (and Python's `float`, numpy's
-/// `loadtxt`) give back exactly `x`: the shortest digits that round-trip (Ryū), positional
-/// for 1e-5 ≤ |x| < 1e16 (`0.001`, `20.0`), scientific otherwise (`1.5e-7`), so tiny
-/// values do not print as hundreds of zeros. NaN and infinities print as `NaN`, `inf`,
-/// `-inf`. Ryū rather than `{}`: formatting is most of the cost of writing a row (about
-/// 40 numbers per communication point for the closed loop), and Ryū is about three times
-/// faster than the standard library's Display with the same round-trip guarantee.
+/// `loadtxt`) give back exactly `x`: the shortest digits that round-trip (the `zmij` crate,
+/// Schubfach), positional for 1e-5 ≤ |x| < 1e16 (`0.001`, `20.0`), scientific otherwise
+/// (`1.5e-7`, `1e+16`), so tiny values do not print as hundreds of zeros. NaN and
+/// infinities print as `NaN`, `inf`, `-inf`. Formatting is most of the cost of writing a row
+/// (it is the CSV thread's whole work), and zmij takes about 60 % of the time of Ryū, which
+/// is itself three times faster than the standard library's Display, with the same
+/// round-trip guarantee.
 pub fn format_f64(x: f64, out: &mut String) {
-    let mut buffer = ryu::Buffer::new();
+    let mut buffer = zmij::Buffer::new();
     out.push_str(buffer.format(x));
 }
 

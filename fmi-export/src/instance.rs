@@ -475,10 +475,15 @@ impl<M: Model> Instance<M> {
             })
         });
         if fast {
+            // Between steps only an input that an output depends on makes the outputs
+            // stale (the plant's u feeds none of q, qdot, d: a later get need not
+            // recompute them); before initialisation every value may change everything.
+            let mut stale = phase == SetPhase::BeforeInit;
             for (&vr, &x) in vrs.iter().zip(values) {
                 self.values.set(vr as usize, to_f64(x));
+                stale |= info.access(vr).is_some_and(|a| a.feeds_output());
             }
-            self.dirty = true;
+            self.dirty |= stale;
             return Status::Ok;
         }
         // First pass: check everything, change nothing (no allocation: this is the hot path).

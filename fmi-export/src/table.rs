@@ -320,8 +320,10 @@ impl Access {
     const SET_BEFORE_INIT: u8 = 1 << 2;
     const SET_IN_STEP: u8 = 1 << 3;
     const INPUT: u8 = 1 << 4;
+    const FEEDS_OUTPUT: u8 = 1 << 5;
 
-    fn of(v: &VarDef) -> Access {
+    /// `feeds_output`: some output is declared to depend on this input directly.
+    fn of(v: &VarDef, feeds_output: bool) -> Access {
         let kind = match v.ty {
             VarType::Real => Self::REAL,
             VarType::Integer => Self::INTEGER,
@@ -338,7 +340,17 @@ impl Access {
         if v.causality == Causality::Input {
             bits |= Self::INPUT;
         }
+        if feeds_output {
+            bits |= Self::FEEDS_OUTPUT;
+        }
         Access(bits)
+    }
+
+    /// An input some output depends on directly (ModelStructure/Outputs): setting it
+    /// between steps makes the outputs stale; setting any other input does not.
+    #[inline]
+    pub fn feeds_output(self) -> bool {
+        self.0 & Self::FEEDS_OUTPUT != 0
     }
 
     /// The base type: [`Access::REAL`], `INTEGER`, `BOOLEAN` or `ENUMERATION`.
@@ -412,7 +424,20 @@ impl ModelInfo {
             (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
         });
         info.guid = guid;
-        info.access = info.variables.iter().map(Access::of).collect();
+        let mut feeds = vec![false; info.variables.len()];
+        for v in &info.variables {
+            for &d in &v.output_deps {
+                if let Some(f) = feeds.get_mut(d) {
+                    *f = true;
+                }
+            }
+        }
+        info.access = info
+            .variables
+            .iter()
+            .zip(feeds)
+            .map(|(v, f)| Access::of(v, f))
+            .collect();
         info
     }
 
