@@ -38,11 +38,11 @@ use cosim::master::{Algorithm, Experiment, Master, Options};
 use cosim::results::{CsvWriter, NullSink, RowSink};
 use cosim::system::{Binding, System};
 use cosim::{Fmu, Instance};
+use fmu_controller::law::{Controller, Gains, Law, Output, Sinusoid};
+use fmu_plant::Plant;
+use fmu_plant::ode::{DEFAULT_TOLERANCE, OdeStats};
+use fmu_plant::physics::{Disturbance, PlantParams};
 use model_description::{BaseType, Causality};
-use pendulum_plant::Plant;
-use pendulum_plant::ode::{DEFAULT_TOLERANCE, OdeStats};
-use pendulum_plant::physics::{Disturbance, PlantParams};
-use rise_controller::law::{Controller, Gains, Law, Output, Sinusoid};
 use rise_cosim::scenarios;
 
 const H: f64 = 1e-3;

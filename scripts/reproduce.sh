@@ -10,7 +10,7 @@
 #      records the parameters) and runs `rise-cosim gains --json` for each scenario, over the
 #      whole torus and over the box in which the paper's k_g1 holds (computed, see step 4);
 #   4. finds the boxes |q_i| <= R over which the paper's k_g1 and k_g2 hold
-#      (cargo run -p rise-certificate --example paper_box);
+#      (cargo run -p certificate --example paper_box);
 #   5. writes docs/paper-reproduction.md with scripts/reproduce_report.py (Python 3, standard
 #      library only) from those outputs. Every number in it comes from these runs, except the
 #      paper's own values, which the generator quotes.
@@ -63,7 +63,7 @@ say "building the FMUs (scripts/build-fmus.sh -> target/fmu)"
 bash scripts/build-fmus.sh
 say "building rise-cosim and the certificate's paper_box example (release)"
 cargo build --release -q -p rise-cosim --bins
-cargo build --release -q -p rise-certificate --example paper_box
+cargo build --release -q -p certificate --example paper_box
 release="${CARGO_TARGET_DIR:-$root/target}/release"
 cosim="$release/rise-cosim"
 paper_box="$release/examples/paper_box"

@@ -280,7 +280,7 @@ def main():
         + ", ".join(f"{s} s" for s in step_names)
         + f" (the figures in the text are at {a.plot_step} s unless stated); `rise-cosim report` "
         "computed the figures, `rise-cosim gains --json` the certificate of Proposition 1 "
-        "(crate `rise_certificate`), and the certificate's example `paper_box` the boxes over "
+        "(crate `certificate`), and the certificate's example `paper_box` the boxes over "
         "which the paper's k_g1 and k_g2 hold.\n"
     )
 
@@ -492,7 +492,7 @@ def main():
     w(table(["quantity", "paper", "ours (computed)", "why they differ"], rows) + "\n")
     w(
         f"The bounds (48), (49) on ‖ḟ‖_1M and ‖f̈‖_1M, as we derive them from (16) (the printed (48) and (49) "
-        f"carry q̈_d where q⃛_d belongs; see the crate `rise_certificate`), are "
+        f"carry q̈_d where q⃛_d belongs; see the crate `certificate`), are "
         + (
             f"{g(cert_g['fig4-tracking']['fdot_bound'])} and {g(cert_g['fig4-tracking']['fddot_bound'])} for Fig. 4 "
             f"over the whole torus (as printed: {g(cert_g['fig4-tracking']['fdot_bound_as_printed'])} and "

@@ -352,7 +352,7 @@ fn main() -> ExitCode {
             json,
         } => certificate_settings(scenario.as_deref(), &set).and_then(|items| {
             let items: Vec<&str> = items.iter().map(String::as_str).collect();
-            rise_certificate::cli::gains_command(&items, q_box, json)
+            certificate::cli::gains_command(&items, q_box, json)
                 .map(|text| out!("{text}"))
                 .map_err(|message| Failure::new(Exit::Load, message))
         }),
@@ -367,9 +367,8 @@ fn main() -> ExitCode {
             ssv,
         } => certificate_settings(scenario.as_deref(), &set).and_then(|items| {
             let items: Vec<&str> = items.iter().map(String::as_str).collect();
-            let (text, xml) =
-                rise_certificate::cli::tune_command(&items, q_box, alpha, k1, k3, margin)
-                    .map_err(|message| Failure::new(Exit::Load, message))?;
+            let (text, xml) = certificate::cli::tune_command(&items, q_box, alpha, k1, k3, margin)
+                .map_err(|message| Failure::new(Exit::Load, message))?;
             out!("{text}");
             if let Some(path) = ssv {
                 std::fs::write(&path, xml).map_err(|e| {

@@ -16,11 +16,11 @@
 
 use std::f64::consts::PI;
 
+use certificate::cli::{LawSetting, settings};
+use certificate::signals::signal_norms;
+use certificate::{GridOptions, PlantBounds, Scalars, evaluate};
 use cosim::results::Results;
 use cosim::sweep::Metric;
-use rise_certificate::cli::{LawSetting, settings};
-use rise_certificate::signals::signal_norms;
-use rise_certificate::{GridOptions, PlantBounds, Scalars, evaluate};
 
 /// The names of the group's figures.
 pub const CERTIFICATE_METRICS: [&str; 3] = ["cert_global", "cert_box", "q_extent"];

@@ -1,8 +1,8 @@
 //! Proposition 1's conditions given the scalars: the plant's constants (the diagonals of `M`
 //! and `D`, hence `λ{M}`, `λ{D}`, and `k_g1`, `k_g2`), the signal norms and the gains. No
-//! plant code: the plant's constants come from `rise_certificate`, which computes them from
+//! plant code: the plant's constants come from `certificate`, which computes them from
 //! the plant's physics, or, in the controller FMU, from its `cert_*` parameters. So the
-//! controller links this crate only, and `rise_certificate` re-exports it.
+//! controller links this crate only, and `certificate` re-exports it.
 //!
 //! # What we found checking the printed equations (see also `docs/paper-reproduction.md`)
 //!
@@ -23,7 +23,7 @@
 //! - `‖M x‖_1 ≤ λ_M{M} ‖x‖_1` in (48), (49) holds because `M` and `D` are diagonal here (in
 //!   general it needs the induced 1-norm).
 //! - Property 2's `k_g1`, `k_g2` are global ("for all q"), but the paper's 10.57 is not the
-//!   global maximum for Table I: see `rise_certificate::bounds::box_for_k_g1` and the report.
+//!   global maximum for Table I: see `certificate::bounds::box_for_k_g1` and the report.
 
 pub mod signals;
 

@@ -13,7 +13,7 @@
 //! bound in every case, so the certificate stays valid.
 //!
 //! Plant-free: `f(t)` of (16) and its true maxima, which need the plant's `g(q)`, are in
-//! `rise_certificate::signals`.
+//! `certificate::signals`.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 

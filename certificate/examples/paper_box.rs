@@ -1,13 +1,13 @@
 //! Over which box `|q_i| ≤ R` do given values of `k_g1` and `k_g2` hold for the Table I plant?
 //!
-//! `cargo run --release -p rise-certificate --example paper_box -- K_G1 K_G2` prints one JSON
+//! `cargo run --release -p certificate --example paper_box -- K_G1 K_G2` prints one JSON
 //! object: for each target, the largest `R` (bisection, [`bounds::box_for_k_g1`] and
 //! [`bounds::box_for_k_g2`]) with `k(R) ≤ target` — `null` when even `q = 0` exceeds it, `π`
 //! when the whole torus stays below it — and the constants at `q = 0` and over the whole torus.
 //! `scripts/reproduce.sh` calls it with the paper's `k_g1 = k_g2 = 10.57`.
 use std::f64::consts::PI;
 
-use rise_certificate::{PlantBounds, Problem, bounds};
+use certificate::{PlantBounds, Problem, bounds};
 
 fn num(x: Option<f64>) -> String {
     x.filter(|v| v.is_finite())

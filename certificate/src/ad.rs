@@ -3,7 +3,7 @@
 //! (`L11`, `L12`, `L21`, `L22`).
 //!
 //! Why a second implementation: the plant's analytic `g`, `G` and `∂G/∂q`
-//! ([`pendulum_plant::physics::PlantParams::gravity_hessian`]) are derived by hand through the
+//! ([`fmu_plant::physics::PlantParams::gravity_hessian`]) are derived by hand through the
 //! spring geometry. Differentiating the paper's own formula mechanically, with no hand
 //! algebra in between, is an independent check of all three (the tests compare them), and a
 //! check that the plant's vector form is the paper's `U`. `Dual<Dual<Dual<f64>>>` seeded with
@@ -11,7 +11,7 @@
 //! unlike a difference quotient, but ~100× slower than the analytic tensor, so the
 //! maximisations use the analytic one.
 
-use pendulum_plant::physics::PlantParams;
+use fmu_plant::physics::PlantParams;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// The operations the potential needs.

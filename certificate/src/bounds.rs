@@ -13,7 +13,7 @@
 //! sense of the paper's (5), "for all q".
 
 use certificate_conditions::PlantConstants;
-use pendulum_plant::physics::PlantParams;
+use fmu_plant::physics::PlantParams;
 use std::f64::consts::PI;
 
 /// Number of generalised coordinates, the paper's `n`.

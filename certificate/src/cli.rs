@@ -72,7 +72,7 @@ pub fn settings(items: &[&str]) -> Result<Settings, String> {
             // groups set the certificate's plant and disturbance by their FMU names; the rest
             // (initial state, inputs, tolerance) does not enter the certificate.
             ("plant", _) => {
-                let table = pendulum_plant::model_info();
+                let table = fmu_plant::model_info();
                 if table.vr(var).is_none() {
                     return Err(if table.vr(&format!("{base}[1]")).is_some() {
                         format!("`{item}`: `{base}` needs an index [1..3]")

@@ -40,7 +40,7 @@ pub fn controller_defaults() -> ControllerDefaults {
 
 /// The command that regenerates the file, as its header states it.
 pub const REGENERATE: &str =
-    "cargo run -p rise-certificate --bin cert-defaults > fmu-controller/src/cert_defaults.rs";
+    "cargo run -p certificate --bin cert-defaults > fmu-controller/src/cert_defaults.rs";
 
 /// `fmu-controller/src/cert_defaults.rs` for these defaults.
 pub fn rust_source(d: &ControllerDefaults) -> String {
@@ -51,7 +51,7 @@ pub fn rust_source(d: &ControllerDefaults) -> String {
 (Table I's plant\n\
 //! and the paper's disturbance; k_g1, k_g2 over the whole torus) and the norms of the \
 paper's reference\n\
-//! (the default `ref_*`), computed by the certificate crate (`rise_certificate::defaults`).\n\
+//! (the default `ref_*`), computed by the certificate crate (`certificate::defaults`).\n\
 //!\n\
 //! GENERATED, do not edit. Regenerate with\n\
 //!     {REGENERATE}\n\

@@ -25,7 +25,7 @@ pub use certificate_conditions::{
     CertConstants, Condition, Evaluation, Gains, PlantConstants, Reference, Scalars, SignalNorms,
     Sinusoids, evaluate,
 };
-use pendulum_plant::physics::{Disturbance, PlantParams};
+use fmu_plant::physics::{Disturbance, PlantParams};
 use std::f64::consts::PI;
 
 /// What [`Certificate::new`] is asked about.

@@ -3,7 +3,7 @@
 //! maxima.
 
 pub use certificate_conditions::signals::*;
-use pendulum_plant::physics::{Disturbance, PlantParams};
+use fmu_plant::physics::{Disturbance, PlantParams};
 
 /// The plant's disturbance `d = amp sin(ω t + φ)` (without `d_ext`) as sinusoids.
 pub fn disturbance_sinusoids(d: &Disturbance) -> Sinusoids {

@@ -1,9 +1,9 @@
 //! k_g1, k_g2: the analytic derivatives against nested-dual AD of the paper's printed U, the
 //! grid-and-refine maxima against an independent random search, closed forms without springs.
 
-use pendulum_plant::physics::PlantParams;
-use rise_certificate::bounds::{box_for_k_g1, max_hessian_entry, max_jacobian_entry};
-use rise_certificate::{GridOptions, PlantBounds, ad};
+use certificate::bounds::{box_for_k_g1, max_hessian_entry, max_jacobian_entry};
+use certificate::{GridOptions, PlantBounds, ad};
+use fmu_plant::physics::PlantParams;
 use std::f64::consts::PI;
 
 /// A deterministic generator (64-bit LCG), so a failure reproduces.

@@ -1,8 +1,8 @@
 //! Each condition on a hand-checked case (computed on paper below), then perturbed to fail;
 //! tune's output passes the certificate.
 
-use rise_certificate::tune::{TuneRequest, set_arguments, ssv, tune};
-use rise_certificate::{
+use certificate::tune::{TuneRequest, set_arguments, ssv, tune};
+use certificate::{
     Certificate, Gains, GridOptions, Problem, Reference, Scalars, SignalNorms, evaluate,
 };
 
@@ -38,7 +38,7 @@ fn base() -> Gains {
     }
 }
 
-fn get<'a>(e: &'a rise_certificate::Evaluation, id: &str) -> &'a rise_certificate::Condition {
+fn get<'a>(e: &'a certificate::Evaluation, id: &str) -> &'a certificate::Condition {
     e.conditions.iter().find(|c| c.id == id).unwrap()
 }
 

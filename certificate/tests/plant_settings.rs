@@ -1,6 +1,6 @@
 //! `plant.*` settings are looked up in the plant's own variable table.
 
-use rise_certificate::cli::settings;
+use certificate::cli::settings;
 
 #[test]
 fn plant_settings_use_the_plants_names() {

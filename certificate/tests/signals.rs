@@ -1,11 +1,11 @@
 //! Signal norms (exact sups of sums of |sinusoids|), f's derivatives against differences, and
 //! the bounds (48), (49) above the true maxima.
 
-use pendulum_plant::physics::{Disturbance, PlantParams};
-use rise_certificate::signals::{
+use certificate::signals::{
     common_period, disturbance_sinusoids, f_derivatives, f_true_maxima, f_value, signal_norms,
 };
-use rise_certificate::{GridOptions, PlantBounds, Reference, Scalars, Sinusoids};
+use certificate::{GridOptions, PlantBounds, Reference, Scalars, Sinusoids};
+use fmu_plant::physics::{Disturbance, PlantParams};
 use std::f64::consts::PI;
 
 fn s(amp: [f64; 3], omega: [f64; 3], phase: [f64; 3]) -> Sinusoids {

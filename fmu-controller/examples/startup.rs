@@ -10,7 +10,7 @@
 //! It prints the number of warnings logged, so the work cannot be optimised away.
 
 use fmi_export::{Instance, LogSink, Status};
-use rise_controller::RiseController;
+use fmu_controller::RiseController;
 use std::sync::{Arc, Mutex};
 
 #[derive(Clone, Default)]

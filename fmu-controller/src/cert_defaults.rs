@@ -1,9 +1,9 @@
 //! Defaults of the controller's certificate: the start values of the `cert_*` parameters (Table I's plant
 //! and the paper's disturbance; k_g1, k_g2 over the whole torus) and the norms of the paper's reference
-//! (the default `ref_*`), computed by the certificate crate (`rise_certificate::defaults`).
+//! (the default `ref_*`), computed by the certificate crate (`certificate::defaults`).
 //!
 //! GENERATED, do not edit. Regenerate with
-//!     cargo run -p rise-certificate --bin cert-defaults > fmu-controller/src/cert_defaults.rs
+//!     cargo run -p certificate --bin cert-defaults > fmu-controller/src/cert_defaults.rs
 //! `fmu-controller/tests/cert_defaults.rs` fails when this file differs from a fresh computation.
 
 /// `cert_M`: the diagonal of `M = diag(J_i)`, kg m².

@@ -9,9 +9,9 @@
 //! same bits. So any difference means the file is stale (or the platform's libm differs
 //! from the one that generated it): regenerate it with the command in its header.
 
+use certificate::defaults::{REGENERATE, controller_defaults, rust_source};
 use fmi_export::{Model, Values, VarGroup};
-use rise_certificate::defaults::{REGENERATE, controller_defaults, rust_source};
-use rise_controller::{CertParams, RiseController, cert_defaults as file, vars};
+use fmu_controller::{CertParams, RiseController, cert_defaults as file, vars};
 
 fn bits<const N: usize>(x: [f64; N]) -> [u64; N] {
     x.map(f64::to_bits)
@@ -65,7 +65,7 @@ fn the_committed_defaults_equal_a_fresh_computation() {
 
 #[test]
 fn the_precomputed_reference_is_the_controllers_default_reference() {
-    let s = rise_controller::law::Sinusoid::default();
+    let s = fmu_controller::law::Sinusoid::default();
     assert_eq!(
         (s.amp, s.omega, s.phase),
         (

@@ -3,7 +3,7 @@
 
 use fmi_export::conformance::MemoryLog as Log;
 use fmi_export::{Instance, Model, Status};
-use rise_controller::{RiseController, vars};
+use fmu_controller::{RiseController, vars};
 
 fn vr(v: &[usize]) -> Vec<u32> {
     v.iter().map(|&x| x as u32).collect()

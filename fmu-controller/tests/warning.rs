@@ -4,7 +4,7 @@
 
 use fmi_export::Model;
 use fmi_export::{Instance, LogSink, Status};
-use rise_controller::{RiseController, certificate_warnings, vars};
+use fmu_controller::{RiseController, certificate_warnings, vars};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -68,20 +68,18 @@ fn a_gain_set_violating_42_is_named_in_the_log_and_the_fmu_still_runs() {
 /// A controller (stabilisation) with gains tuned by the procedure (a)-(d) for the default
 /// plant over the whole torus, so they satisfy the global certificate; in Initialization Mode.
 fn certified_controller(log: &Log, strict: bool) -> Instance<RiseController> {
-    let problem = rise_certificate::Problem {
-        reference: rise_certificate::Reference::Zero,
+    let problem = certificate::Problem {
+        reference: certificate::Reference::Zero,
         ..Default::default()
     };
-    let cert = rise_certificate::Certificate::new(&problem);
-    let req = rise_certificate::tune::TuneRequest {
+    let cert = certificate::Certificate::new(&problem);
+    let req = certificate::tune::TuneRequest {
         alpha: 10.0,
         k1: None,
         k3: None,
         margin: 0.1,
     };
-    let g = rise_certificate::tune::tune(&req, &cert.scalars)
-        .unwrap()
-        .gains;
+    let g = certificate::tune::tune(&req, &cert.scalars).unwrap().gains;
     let w = vars();
     let mut c = Instance::<RiseController>::new("c", Box::new(log.clone()), true);
     c.set_integer(&[w.modes.reference as u32], &[1]);
@@ -214,14 +212,14 @@ fn the_default_warnings_are_the_full_certificates_violations_for_table_i() {
     for (reference_item, reference) in [
         (
             2,
-            rise_certificate::Reference::Sinusoid(rise_certificate::Sinusoids::paper_reference()),
+            certificate::Reference::Sinusoid(certificate::Sinusoids::paper_reference()),
         ),
-        (1, rise_certificate::Reference::Zero),
+        (1, certificate::Reference::Zero),
     ] {
         let mut values = fmi_export::Values::from_start(RiseController::info());
         values.set(w.modes.reference, reference_item as f64);
         let from_params = violated_ids(&certificate_warnings(&values));
-        let cert = rise_certificate::Certificate::new(&rise_certificate::Problem {
+        let cert = certificate::Certificate::new(&certificate::Problem {
             reference,
             ..Default::default()
         });

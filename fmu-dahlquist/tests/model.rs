@@ -1,8 +1,8 @@
 //! The example model through the export layer: the layer's contract, and the analytic
 //! solution x0 exp(-k t).
 
-use dahlquist::{Dahlquist, vars};
 use fmi_export::{Instance, LogSink, Model, Status};
+use fmu_dahlquist::{Dahlquist, vars};
 
 struct Quiet;
 impl LogSink for Quiet {

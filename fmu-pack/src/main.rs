@@ -32,19 +32,19 @@ struct ModelCrate {
 const MODELS: &[ModelCrate] = &[
     ModelCrate {
         package: "fmu-plant",
-        lib: "pendulum_plant",
+        lib: "fmu_plant",
         id: "PendulumPlant",
         describe: "describe-plant",
     },
     ModelCrate {
         package: "fmu-controller",
-        lib: "rise_controller",
+        lib: "fmu_controller",
         id: "RiseController",
         describe: "describe-controller",
     },
     ModelCrate {
         package: "fmu-dahlquist",
-        lib: "dahlquist",
+        lib: "fmu_dahlquist",
         id: "Dahlquist",
         describe: "describe-dahlquist",
     },

@@ -16,8 +16,8 @@
 mod common;
 
 use common::{Law, Method, controller, max_angle_difference, run_loop};
-use pendulum_plant::ode::{DEFAULT_TOLERANCE, OdeStats, Tolerance};
-use pendulum_plant::physics::{Disturbance, PlantParams};
+use fmu_plant::ode::{DEFAULT_TOLERANCE, OdeStats, Tolerance};
+use fmu_plant::physics::{Disturbance, PlantParams};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 

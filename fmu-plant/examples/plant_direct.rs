@@ -18,8 +18,8 @@
 //! it is `d(0, d_ext_0)`. Default parameters and disturbance (`PlantParams::default()`,
 //! `Disturbance::default()`), q0 = (0.6, 0.4, −0.2), qdot0 = 0, as the FMU's start values.
 
-use pendulum_plant::Plant;
-use pendulum_plant::physics::{Disturbance, PlantParams};
+use fmu_plant::Plant;
+use fmu_plant::physics::{Disturbance, PlantParams};
 use std::fmt::Write as _;
 use std::process::ExitCode;
 

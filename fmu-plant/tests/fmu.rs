@@ -2,7 +2,7 @@
 
 use fmi_export::conformance::MemoryLog as Log;
 use fmi_export::{Instance, Model, Status};
-use pendulum_plant::{PendulumPlant, Plant, vars};
+use fmu_plant::{PendulumPlant, Plant, vars};
 
 #[test]
 fn description_is_valid() {
@@ -53,7 +53,7 @@ fn fmu_steps_like_the_plant_called_directly() {
         Default::default(),
         [0.6, 0.4, -0.2],
         [0.0; 3],
-        pendulum_plant::ode::DEFAULT_TOLERANCE,
+        fmu_plant::ode::DEFAULT_TOLERANCE,
     );
     let h = 1e-3;
     for k in 0..500 {

@@ -1,13 +1,13 @@
-//! Integration tests of the plant's physics (`pendulum_plant::physics`) and of its integrator
-//! (`pendulum_plant::ode`): derivatives against differences, energy conservation, observed
+//! Integration tests of the plant's physics (`fmu_plant::physics`) and of its integrator
+//! (`fmu_plant::ode`): derivatives against differences, energy conservation, observed
 //! order of convergence, adaptive accuracy over the 20 s closed loops, determinism, and the
 //! refusal of meaningless parameters.
 
 mod common;
 
 use common::{LAWS, Law, Method, controller, initial_state, max_angle_difference, run_loop};
-use pendulum_plant::ode::{self, DEFAULT_TOLERANCE, OdeStats, Tolerance};
-use pendulum_plant::physics::{Disturbance, PlantParams};
+use fmu_plant::ode::{self, DEFAULT_TOLERANCE, OdeStats, Tolerance};
+use fmu_plant::physics::{Disturbance, PlantParams};
 
 /// splitmix64: a tiny deterministic PRNG, so the random samples are the same on every run.
 struct SplitMix64(u64);

@@ -4,7 +4,7 @@
 //! into the export layer; any change of the plant's floating-point arithmetic changes them.
 
 use fmi_export::{Instance, LogSink, Model, Status};
-use pendulum_plant::{PendulumPlant, Plant};
+use fmu_plant::{PendulumPlant, Plant};
 
 struct Quiet;
 impl LogSink for Quiet {
@@ -34,7 +34,7 @@ fn plant_called_directly_is_bit_identical() {
         Default::default(),
         [0.6, 0.4, -0.2],
         [0.0; 3],
-        pendulum_plant::ode::DEFAULT_TOLERANCE,
+        fmu_plant::ode::DEFAULT_TOLERANCE,
     );
     let mut h = 0xcbf2_9ce4_8422_2325u64;
     let d_ext = [0.1, -0.2, 0.05];

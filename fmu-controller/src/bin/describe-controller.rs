@@ -1,6 +1,6 @@
 //! Writes the controller's modelDescription.xml and documentation/index.html (used by scripts/build-fmus.sh).
 fn main() {
-    fmi_export::describe::describe_main::<rise_controller::RiseController>(
-        rise_controller::DOCUMENTATION_HTML,
+    fmi_export::describe::describe_main::<fmu_controller::RiseController>(
+        fmu_controller::DOCUMENTATION_HTML,
     );
 }

@@ -4,8 +4,8 @@
 // Each user takes what it needs.
 #![allow(dead_code)]
 
-use pendulum_plant::ode::{self, OdeStats, Tolerance};
-use pendulum_plant::physics::{Disturbance, PlantParams};
+use fmu_plant::ode::{self, OdeStats, Tolerance};
+use fmu_plant::physics::{Disturbance, PlantParams};
 
 /// State `[q, qdot]` from the paper's initial condition.
 pub fn initial_state() -> [f64; 6] {
