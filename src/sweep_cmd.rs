@@ -95,7 +95,8 @@ pub struct SweepArgs {
     #[arg(long)]
     resume: bool,
     /// Write the full results (every input and output) of the runs --trace-runs names to
-    /// DIR/run-<id>.csv, to look at an outlier.
+    /// DIR/run-<id>.csv, to look at an outlier (the runs this invocation makes: with
+    /// --resume, not those already in the table).
     #[arg(long, value_name = "DIR", requires = "trace_runs")]
     traces: Option<PathBuf>,
     /// The run ids for --traces: comma-separated ids and ranges, e.g. 3,17,100-120.
@@ -259,7 +260,15 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
         },
     };
     let mut line = ProgressLine::new(!args.quiet && std::io::stderr().is_terminal());
-    let summary = plan.run(&output, &options, &mut |p| line.update(p))?;
+    let summary = plan
+        .run(&output, &options, &mut |p| line.update(p))
+        .map_err(|e| match e {
+            // The table (or a trace) cannot be written: exit 4, as for simulate.
+            cosim::Error::Io { .. } | cosim::Error::WriteResults { .. } => {
+                Failure::new(Exit::Simulation, e.to_string())
+            }
+            e => Failure::from(e),
+        })?;
     line.clear();
     let p = summary.progress;
     if !args.quiet {

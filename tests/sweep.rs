@@ -628,6 +628,14 @@ fn kill_9_then_resume_equals_an_uninterrupted_sweep() {
     ok(&o);
     assert!(String::from_utf8_lossy(&o.stderr).contains("0 of 40 runs"));
     assert_eq!(fs::read(&cut).expect("read"), reference);
+    // A table killed before its header was written whole starts again.
+    fs::write(&cut, &reference[..10]).expect("write");
+    ok(&sweep(&spec, &cut, &["--resume", "--jobs", "2"]));
+    assert_eq!(
+        fs::read(&cut).expect("read"),
+        reference,
+        "from a torn header"
+    );
     // A table of another spec is not resumed.
     let spec3 = write(
         dir.path(),

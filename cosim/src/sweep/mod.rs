@@ -31,7 +31,7 @@ pub mod table;
 
 use std::collections::BTreeSet;
 use std::fs::{self, File, OpenOptions};
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc;
@@ -624,7 +624,16 @@ impl<'a> Plan<'a> {
             }
         };
         let mut done: BTreeSet<u64> = BTreeSet::new();
-        let mut file = if options.resume && output.exists() {
+        // A table killed before its header was written whole holds a prefix of it: nothing
+        // to keep.
+        let header_only_prefix = File::open(output)
+            .and_then(|f| {
+                let mut start = Vec::new();
+                f.take(header.len() as u64).read_to_end(&mut start)?;
+                Ok(start)
+            })
+            .is_ok_and(|b| b.len() < header.len() && header.as_bytes().starts_with(&b));
+        let mut file = if options.resume && output.exists() && !header_only_prefix {
             let existing = read_table(output)?;
             if existing.header != header {
                 return Err(Error::Sweep {

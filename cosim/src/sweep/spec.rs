@@ -612,12 +612,14 @@ impl Spec {
 
     /// The number of grid points G (1 without a grid).
     pub fn grid_points(&self) -> u64 {
-        self.grid.iter().map(|a| a.values.len() as u64).product()
+        self.grid
+            .iter()
+            .fold(1u64, |n, a| n.saturating_mul(a.values.len() as u64))
     }
 
     /// The number of runs, G·S.
     pub fn runs(&self) -> u64 {
-        self.grid_points() * self.samples
+        self.grid_points().saturating_mul(self.samples)
     }
 
     /// The value index of each grid axis at grid point `g` (the last axis fastest).
