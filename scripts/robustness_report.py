@@ -242,6 +242,23 @@ def main():
     p("Percentages are of the runs that ran (`ok`). A refused run is a sampled plant the plant FMU")
     p("refuses at initialisation (its geometry check), with the FMU's message in the table.")
     p("")
+    p("What the tables say (medians and maxima of max |q̃| over the last 5 s, over the ok runs):")
+    p("")
+    for name, law, setting, _ in SWEEPS:
+        rows = tables[name]
+        e = sorted(num(r["max_abs_e_last5s"]) for r in rows if r["status"] == "ok")
+        e = [x for x in e if math.isfinite(x)]
+        if not e:
+            continue
+        s = summary(name, rows)
+        med = e[len(e) // 2] if len(e) % 2 else 0.5 * (e[len(e) // 2 - 1] + e[len(e) // 2])
+        cert = ""
+        if s["cert_box"] is not None:
+            cert = (f"; Proposition 1 certifies {pct(s['cert_global'], s['ok'])} of them over the "
+                    f"torus and {pct(s['cert_box'], s['ok'])} over their own box")
+        p(f"- {law}, {setting}: {pct(s['converged'], s['ok'])} converge below {CONVERGED:g} rad; "
+          f"median {sci(med)} rad, worst {sci(e[-1])} rad{cert}.")
+    p("")
     p("### The worst sample of each sweep, and what makes it worst")
     p("")
     p("For each sweep, the run with the largest max |q̃| over the last 5 s, and the sampled")
@@ -323,7 +340,13 @@ def main():
     p("")
     p("```")
     p("scripts/robustness.sh            # ROBUSTNESS_SAMPLES=1000, all cores; tables in target/robustness/")
+    p("ROBUSTNESS_SAMPLES=200 scripts/robustness.sh   # a quicker look")
     p("```")
+    p("")
+    p("With 1,000 samples the six sweeps are 6,000 runs of 20 s; the certificate adds two bounds")
+    p("computations (about 15 ms each) to each RISE and PID run. On this project's machine (2 CPUs")
+    p("shared with other builds) the whole study took about 15 minutes; the sweeps resume")
+    p("(`--resume`), so an interrupted study continues where it stopped.")
     print("\n".join(out))
 
 

@@ -201,10 +201,11 @@ pub fn format_report(path: &Path, t: &SweepTable) -> String {
     let samples = groups.values().map(Vec::len).max().unwrap_or(0);
     let _ = writeln!(
         out,
-        "sweep table {}: {} runs at {} grid points (up to {samples} samples each)",
+        "sweep table {}: {} runs at {} grid point{} (up to {samples} samples each)",
         path.display(),
         t.rows.len(),
-        groups.len()
+        groups.len(),
+        if groups.len() == 1 { "" } else { "s" }
     );
     let names = |idx: &[usize]| {
         if idx.is_empty() {
@@ -324,6 +325,19 @@ fn y_axis(v: &[f64]) -> (f64, f64, bool) {
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
+/// A short tick label: three significant digits, scientific outside [0.01, 10⁴).
+fn short(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".to_owned()
+    } else if (1e-2..1e4).contains(&a) {
+        let decimals = (2 - a.log10().floor() as i32).clamp(0, 4) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.1e}")
+    }
+}
+
 /// One PNG per metric: a strip plot per grid point on top, then one scatter panel per
 /// sampled variable, coloured by grid point.
 fn plot_metric(t: &SweepTable, m: usize, png: &Path) -> Result<(), String> {
@@ -331,23 +345,23 @@ fn plot_metric(t: &SweepTable, m: usize, png: &Path) -> Result<(), String> {
     const COLUMNS: usize = 6;
     let rows = sampled.len().div_ceil(COLUMNS);
     let height = if rows <= 1 {
-        1200
+        1000
     } else {
-        600 + 340 * rows as u32
+        520 + 300 * rows as u32
     };
-    let root = BitMapBackend::new(png, (1600, height)).into_drawing_area();
+    let root = BitMapBackend::new(png, (1400, height)).into_drawing_area();
     let fail = |e: String| format!("{}: cannot draw the plot: {e}", png.display());
     root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
     let body = root
         .titled(
             &format!(
-                "{}: per grid point and against the sampled variables",
+                "{}: per grid point (colour), and against each sampled variable",
                 t.metrics[m]
             ),
             ("sans-serif", 30).into_font().style(FontStyle::Bold),
         )
         .map_err(|e| fail(e.to_string()))?;
-    let (top, bottom) = body.split_vertically(if sampled.is_empty() { 1130 } else { 560 });
+    let (top, bottom) = body.split_vertically(if sampled.is_empty() { 940 } else { 480 });
     strip(t, m, &top).map_err(fail)?;
     if !sampled.is_empty() {
         let columns = if rows <= 1 { sampled.len() } else { COLUMNS };
@@ -395,14 +409,14 @@ fn strip(t: &SweepTable, m: usize, area: &Area<'_>) -> Result<(), String> {
                         String::new()
                     }
                 })
-                .y_label_formatter(&|v| scientific(*v))
-                .light_line_style(RGBColor(235, 235, 235))
+                .y_label_formatter(&|v| short(*v))
+                .light_line_style(WHITE)
                 .draw()
                 .map_err(e)?;
             chart
                 .draw_series(points.iter().map(|r| {
                     let c = COLOURS[r.grid as usize % COLOURS.len()];
-                    Circle::new((x(r), r.metrics[m]), 3, c.mix(0.6).filled())
+                    Circle::new((x(r), r.metrics[m]), 2, c.filled())
                 }))
                 .map_err(e)?;
             // The median of each grid point as a bar.
@@ -463,35 +477,36 @@ fn scatter(t: &SweepTable, m: usize, j: usize, area: &Area<'_>) -> Result<(), St
         (0.0, 1.0)
     };
     let e = |e: DrawingAreaErrorKind<_>| e.to_string();
-    let caption = format!("against {} (colour: grid point)", t.variables[j]);
+    let caption = t.variables[j].clone();
     macro_rules! draw_on {
         ($chart:expr) => {{
             let mut chart = $chart;
             chart
                 .configure_mesh()
-                .x_desc(t.variables[j].as_str())
                 .y_desc(t.metrics[m].as_str())
-                .axis_desc_style(("sans-serif", 18))
-                .label_style(("sans-serif", 15))
-                .x_labels(5)
-                .x_label_formatter(&|v| scientific(*v))
-                .y_label_formatter(&|v| scientific(*v))
-                .light_line_style(RGBColor(235, 235, 235))
+                .axis_desc_style(("sans-serif", 16))
+                .label_style(("sans-serif", 14))
+                .x_labels(3)
+                .y_labels(5)
+                .x_label_formatter(&|v| short(*v))
+                .y_label_formatter(&|v| short(*v))
+                .disable_mesh()
                 .draw()
                 .map_err(e)?;
             chart
                 .draw_series(points.iter().map(|&(x, y, g)| {
                     let c = COLOURS[g as usize % COLOURS.len()];
-                    Circle::new((x, y), 3, c.mix(0.6).filled())
+                    Circle::new((x, y), 2, c.filled())
                 }))
                 .map_err(e)?;
         }};
     }
     let mut b = ChartBuilder::on(area);
-    b.caption(caption.as_str(), ("sans-serif", 20))
+    b.caption(caption.as_str(), ("sans-serif", 18))
         .margin(10)
-        .x_label_area_size(44)
-        .y_label_area_size(100);
+        .margin_right(24)
+        .x_label_area_size(30)
+        .y_label_area_size(80);
     if log {
         draw_on!(
             b.build_cartesian_2d(x0..x1, (lo..hi).log_scale())
