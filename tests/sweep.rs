@@ -1037,3 +1037,61 @@ fn certificate_columns_agree_with_gains_json() {
     assert_eq!(o.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--certificate"));
 }
+
+// ----- the shipped example and the command line's arguments ---------------------------------
+
+#[test]
+fn the_example_spec_resolves_against_the_closed_loop() {
+    closed_loop();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/robustness.toml");
+    let spec = Spec::load(&path).expect("examples/robustness.toml parses");
+    assert_eq!(spec.scenario.as_deref(), Some("fig4-tracking"));
+    let system = System::load(&spec.system).expect("its system is target/fmu/ClosedLoop.ssp");
+    let scenario = rise_cosim::scenarios::find("fig4-tracking").expect("scenario");
+    let baseline = Baseline {
+        bindings: scenario.bindings(&system).expect("settings"),
+        start_time: Some(scenario.start_time),
+        stop_time: Some(scenario.stop_time),
+        step: Some(scenario.step_size),
+    };
+    let names: Vec<String> = system
+        .default_columns()
+        .into_iter()
+        .map(|v| system.variable_name(v))
+        .collect();
+    let metrics = rise_cosim::report::paper_sweep_metric(names.iter().map(String::as_str))
+        .into_iter()
+        .collect();
+    let plan = Plan::new(&system, spec, baseline, metrics).expect("every variable resolves");
+    assert_eq!(plan.runs(), 80);
+    assert_eq!(
+        plan.header(),
+        "run,grid,sample,status,error,controller.law,controller.K_rho[2],controller.K_rho[1],\
+         plant.m[1],plant.k_L,plant.dist_amp[1],max_abs_e_last5s,rms_e,rms_e_last5s,\
+         max_abs_u_plus_d_last5s,tv_u_per_s\n"
+    );
+    assert_eq!(plan.experiment().steps(), 20_000);
+}
+
+#[test]
+fn bad_shards_and_trace_ids_are_usage_errors() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let spec = write(dir.path(), "s.toml", "system = \"x.fmu\"\n");
+    let out = dir.path().join("o.csv");
+    for shard in ["0/3", "4/3", "a/b", "3"] {
+        let o = sweep(&spec, &out, &["--shard", shard]);
+        assert_eq!(o.status.code(), Some(2), "--shard {shard}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("K/N"),
+            "{shard}"
+        );
+    }
+    let o = sweep(
+        &spec,
+        &out,
+        &["--traces", s(dir.path()), "--trace-runs", "3-x"],
+    );
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`3-x`"));
+    assert!(!out.exists());
+}
