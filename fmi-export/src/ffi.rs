@@ -37,6 +37,13 @@ impl LogSink for CLogger {
         let category = c_string(category);
         // The logger treats the message as a printf format: escape '%'.
         let message = c_string(&message.replace('%', "%%"));
+        // The logger is C-variadic. Rust calls a `...` function pointer with the platform's
+        // C variadic convention: on x86-64 System V it sets %al (the count of vector
+        // registers used, 0 here), on x64 Windows the fixed arguments go in RCX, RDX, R8,
+        // R9 and the stack exactly as for a plain call (only variadic floating-point
+        // arguments would need duplicating into integer registers, and there are none). We
+        // pass no variadic arguments, so the message must not contain conversions: '%' is
+        // escaped above. Tested under wine with a mingw-built master (tests/wine/).
         // SAFETY: the logger is the master's Fmi2CallbackLogger; all strings are
         // valid NUL-terminated C strings that outlive the call; no varargs are passed.
         unsafe {
@@ -160,7 +167,7 @@ pub unsafe fn instantiate<M: Model>(
     instance_name: Fmi2String,
     fmu_type: Fmi2Type,
     guid: Fmi2String,
-    _resource_location: Fmi2String,
+    resource_location: Fmi2String,
     functions: *const Fmi2CallbackFunctions,
     _visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
@@ -212,9 +219,12 @@ pub unsafe fn instantiate<M: Model>(
             return None;
         }
         let name = name.to_string();
+        let mut instance = Instance::<M>::new(&name, Box::new(sink), logging_on != 0);
+        // SAFETY: null or NUL-terminated (FMI contract); a non-UTF-8 URI reads as none.
+        instance.set_resource_location(unsafe { string(resource_location) });
         Some(Box::new(Handle {
             tag: model_tag::<M>(),
-            instance: Instance::<M>::new(&name, Box::new(sink), logging_on != 0),
+            instance,
         }))
     }));
     match result {

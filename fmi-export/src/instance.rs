@@ -3,8 +3,10 @@
 //! pointers into slices and calls these methods.
 
 use crate::model::{Experiment, Model, Values};
+use crate::resources::resource_path;
 use crate::snapshot::Snapshot;
 use crate::table::{LOG_CATEGORIES, SetPhase, VarType};
+use std::path::{Path, PathBuf};
 
 /// fmi2Status.
 #[repr(i32)]
@@ -108,6 +110,8 @@ pub struct Instance<M: Model> {
     pub(crate) model: M,
     /// Outputs are stale: inputs, parameters or the internal state changed.
     pub(crate) dirty: bool,
+    /// The unzipped FMU's `resources` folder, from fmi2Instantiate's fmuResourceLocation.
+    resource_dir: Option<PathBuf>,
 }
 
 /// The base type a get/set function serves.
@@ -157,7 +161,45 @@ impl<M: Model> Instance<M> {
             values: Values::from_start(info),
             model: M::new(),
             dirty: true,
+            resource_dir: None,
         }
+    }
+
+    /// Read fmi2Instantiate's `fmuResourceLocation` (see [`crate::resources`]): the folder
+    /// is logged under `logEvents`; a URI that names no local folder is a warning (these
+    /// FMUs need no resources, so the instance still works), a null or empty one is not.
+    pub fn set_resource_location(&mut self, uri: Option<&str>) {
+        self.resource_dir = None;
+        match uri.filter(|u| !u.is_empty()) {
+            None => self.log(
+                Status::Ok,
+                "logEvents",
+                "fmi2Instantiate: no fmuResourceLocation given",
+            ),
+            Some(uri) => match resource_path(uri) {
+                Ok(path) => {
+                    self.log(
+                        Status::Ok,
+                        "logEvents",
+                        &format!(
+                            "fmi2Instantiate: resources folder {} (fmuResourceLocation {uri})",
+                            path.display()
+                        ),
+                    );
+                    self.resource_dir = Some(path);
+                }
+                Err(reason) => self.log(
+                    Status::Warning,
+                    "logStatusWarning",
+                    &format!("fmi2Instantiate: fmuResourceLocation {reason}; no resources folder"),
+                ),
+            },
+        }
+    }
+
+    /// The unzipped FMU's `resources` folder, if fmi2Instantiate named one.
+    pub fn resource_dir(&self) -> Option<&Path> {
+        self.resource_dir.as_deref()
     }
 
     pub fn state(&self) -> MachineState {

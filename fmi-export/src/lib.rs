@@ -12,6 +12,8 @@
 //!   (GUID derived from its content);
 //! - [`instance`]: the standard's state machine, get/set dispatch over the
 //!   table, logging with categories;
+//! - [`resources`]: fmi2Instantiate's fmuResourceLocation URI (POSIX, Windows drive and UNC
+//!   forms) as a path;
 //! - [`snapshot`]: fmi2Get/SetFMUstate and versioned, size-checked serialisation;
 //! - [`ffi`]: the C ABI, where every entry point checks its pointers and
 //!   catches panics, so nothing unwinds into the master;
@@ -29,6 +31,7 @@ pub mod ffi;
 pub mod instance;
 pub mod model;
 pub mod ode;
+pub mod resources;
 pub mod snapshot;
 pub mod table;
 

@@ -339,3 +339,36 @@ fn debug_logging_categories() {
 fn toy_passes_the_layers_conformance_checks() {
     fmi_export::conformance::check::<Toy>().unwrap();
 }
+
+#[test]
+fn resource_location_is_read_and_a_bad_one_is_a_warning() {
+    let log = Log::default();
+    let mut i = Instance::<Toy>::new("toy", Box::new(log.clone()), true);
+    let (uri, path) = if cfg!(windows) {
+        ("file:///C:/fmu%20x/resources", r"C:\fmu x\resources")
+    } else {
+        ("file:///tmp/fmu%20x/resources", "/tmp/fmu x/resources")
+    };
+    i.set_resource_location(Some(uri));
+    assert_eq!(i.resource_dir(), Some(std::path::Path::new(path)));
+    assert!(log.last().contains(path), "{}", log.last());
+
+    i.set_resource_location(Some("http://example.com/resources"));
+    assert_eq!(i.resource_dir(), None);
+    let (status, category, message) = log.0.lock().unwrap().last().cloned().unwrap();
+    assert_eq!(
+        (status, category.as_str()),
+        (Status::Warning, "logStatusWarning")
+    );
+    assert!(message.contains("http"), "{message}");
+
+    // No URI at all is not a problem: these FMUs need no resources.
+    let n = log.0.lock().unwrap().len();
+    i.set_resource_location(None);
+    assert_eq!(i.resource_dir(), None);
+    let logged = log.0.lock().unwrap()[n..].to_vec();
+    assert!(
+        logged.iter().all(|(s, _, _)| *s == Status::Ok),
+        "{logged:?}"
+    );
+}

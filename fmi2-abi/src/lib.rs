@@ -84,3 +84,12 @@ pub struct Fmi2CallbackFunctions {
     /// Handed back to `logger` and `step_finished`.
     pub component_environment: Fmi2ComponentEnvironment,
 }
+
+// The layouts fmi2FunctionTypes.h gives on every 64-bit platform FMI 2.0 names (linux64,
+// win64, darwin64): `int` is 32 bits, pointers and `size_t` 64 (LP64 and LLP64 agree; no
+// `long` appears in the API).
+const _: () = {
+    assert!(size_of::<Fmi2Boolean>() == 4 && size_of::<Fmi2Status>() == 4);
+    assert!(size_of::<Fmi2ValueReference>() == 4);
+    assert!(size_of::<Fmi2CallbackFunctions>() == 5 * size_of::<*const c_void>());
+};
