@@ -96,7 +96,7 @@ pub fn documentation(info: &ModelInfo, equations: &str) -> String {
 <body>
 <h1>{name}</h1>
 <p>{description}</p>
-<p>FMI 2.0 Co-Simulation, binary <code>binaries/linux64/{id}.so</code>, GUID <code>{guid}</code>.
+<p>FMI 2.0 Co-Simulation, binaries <code>binaries/&lt;platform&gt;/{id}</code> with the platform&apos;s library suffix (<code>linux64/{id}.so</code>, <code>win64/{id}.dll</code>: see the archive&apos;s <code>binaries/</code> folder), GUID <code>{guid}</code>.
 Built by rise-fmu from the same Rust variable table that serves fmi2Get/fmi2Set.
 Inputs ({n_inputs}) are held over each communication step.</p>
 {equations}

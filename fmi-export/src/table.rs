@@ -289,7 +289,8 @@ pub struct EnumDef {
 #[derive(Clone, Debug)]
 pub struct ModelInfo {
     pub model_name: &'static str,
-    /// The C identifier: the binary is `binaries/linux64/<model_identifier>.so`.
+    /// The C identifier: the binaries are `binaries/linux64/<model_identifier>.so`,
+    /// `binaries/win64/<model_identifier>.dll`.
     pub model_identifier: &'static str,
     pub description: String,
     pub version: &'static str,

@@ -1,14 +1,17 @@
 //! `fmu-pack OUT_DIR STAGING_DIR`: zip the staged FMU folders `STAGING_DIR/<modelIdentifier>`
-//! (modelDescription.xml, binaries/linux64/<id>.so, documentation/) of every model in
-//! [`MODELS`] into `OUT_DIR/<modelIdentifier>.fmu` and write `OUT_DIR/ClosedLoop.ssp` (plant
-//! and controller only). `fmu-pack models` prints [`MODELS`], one model a line, for
-//! scripts/build-fmus.sh: the list of the project's FMUs lives here and nowhere else.
+//! (modelDescription.xml, `binaries/<platform>/<id>.<ext>` for the platforms of
+//! [`PLATFORMS`] that were built, documentation/) of every model in [`MODELS`] into
+//! `OUT_DIR/<modelIdentifier>.fmu` and write `OUT_DIR/ClosedLoop.ssp` (plant and controller
+//! only). `fmu-pack models` prints [`MODELS`], one model a line, and `fmu-pack platforms`
+//! prints [`PLATFORMS`], for scripts/build-fmus.sh: the list of the project's FMUs and the
+//! list of the platforms they are built for live here and nowhere else.
 //!
 //! The staged modelDescription.xml files are written by each model crate's
 //! `describe-*` binary from the table its FMU binary serves; this tool reads
 //! them back like any FMI tool would (and refuses a folder whose binary does
-//! not match its modelIdentifier). Archives are reproducible: entries sorted,
-//! fixed timestamps and permissions, so two builds are byte-identical.
+//! not match its modelIdentifier). One modelDescription.xml serves every platform.
+//! Archives are reproducible: entries sorted, fixed timestamps and permissions, so two
+//! builds are byte-identical.
 
 use model_description::{Causality, ModelDescription, VariableKind};
 use std::io::Write;
@@ -19,9 +22,9 @@ use zip::write::SimpleFileOptions;
 struct ModelCrate {
     /// The cargo package (built with feature `<package>/export`).
     package: &'static str,
-    /// The library name: the cdylib is `lib<lib>.so`.
+    /// The library name: cargo writes `<prefix><lib>.<ext>` (see [`Platform`]).
     lib: &'static str,
-    /// The modelIdentifier: the archive is `<id>.fmu`, the binary `binaries/linux64/<id>.so`.
+    /// The modelIdentifier: the archive is `<id>.fmu`, the binaries `binaries/<platform>/<id>.<ext>`.
     id: &'static str,
     /// The binary of the package that writes modelDescription.xml and documentation/.
     describe: &'static str,
@@ -50,6 +53,45 @@ const MODELS: &[ModelCrate] = &[
     },
 ];
 
+/// One platform the FMU binaries are built for.
+struct Platform {
+    /// The folder under `binaries/`, as FMI 2.0 (section 2.1.13) names it.
+    fmi: &'static str,
+    /// The Rust target triple. The build host's own target is built natively (no
+    /// `--target`, into target/release); any other is cross-compiled into target/<triple>/.
+    target: &'static str,
+    /// cargo writes the cdylib as `<prefix><lib>.<ext>`; the FMU's binary is `<id>.<ext>`.
+    prefix: &'static str,
+    ext: &'static str,
+    /// The linker a cross build needs, as `.cargo/config.toml` sets it for the target
+    /// (with the flags that make it reproducible and stripped); `None` for the default.
+    linker: Option<&'static str>,
+    /// The Debian package that provides `linker`; build-fmus.sh installs it when missing.
+    apt: Option<&'static str>,
+}
+
+/// Every platform the FMUs are built for, in the order scripts/build-fmus.sh builds them.
+/// To add one, add its line here and, for a cross build, its `[target.<triple>]` section
+/// in `.cargo/config.toml` (README, "How to add another platform").
+const PLATFORMS: &[Platform] = &[
+    Platform {
+        fmi: "linux64",
+        target: "x86_64-unknown-linux-gnu",
+        prefix: "lib",
+        ext: "so",
+        linker: None,
+        apt: None,
+    },
+    Platform {
+        fmi: "win64",
+        target: "x86_64-pc-windows-gnu",
+        prefix: "",
+        ext: "dll",
+        linker: Some("x86_64-w64-mingw32-gcc"),
+        apt: Some("gcc-mingw-w64-x86-64-win32"),
+    },
+];
+
 /// The components of ClosedLoop.ssp: (component name, modelIdentifier).
 const PLANT: &str = "PendulumPlant";
 const CONTROLLER: &str = "RiseController";
@@ -62,6 +104,21 @@ fn main() {
                 println!("{} {} {} {}", m.package, m.lib, m.id, m.describe);
             }
         }
+        [_, cmd] if cmd == "platforms" => {
+            // One platform a line, `-` for an empty field: fmi target prefix ext linker apt.
+            let field = |s: Option<&str>| s.filter(|s| !s.is_empty()).unwrap_or("-").to_string();
+            for p in PLATFORMS {
+                println!(
+                    "{} {} {} {} {} {}",
+                    p.fmi,
+                    p.target,
+                    field(Some(p.prefix)),
+                    p.ext,
+                    field(p.linker),
+                    field(p.apt)
+                );
+            }
+        }
         [_, out, staging] => {
             if let Err(e) = run(Path::new(out), Path::new(staging)) {
                 eprintln!("fmu-pack: {e}");
@@ -69,7 +126,7 @@ fn main() {
             }
         }
         _ => {
-            eprintln!("usage: fmu-pack OUT_DIR STAGING_DIR | fmu-pack models");
+            eprintln!("usage: fmu-pack OUT_DIR STAGING_DIR | fmu-pack models | fmu-pack platforms");
             std::process::exit(2);
         }
     }
@@ -168,18 +225,50 @@ fn pack_fmu(out: &Path, dir: &Path) -> Result<(ModelDescription, PathBuf), Strin
                 dir.display()
             )
         })?;
-    let binary = dir.join("binaries/linux64").join(format!("{id}.so"));
-    if !binary.is_file() {
+    let entries = files(dir)?;
+    let platforms = check_binaries(&id, entries.iter().map(|(name, _)| name.as_str()))
+        .map_err(|e| format!("{}: {e}", dir.display()))?;
+    let path = out.join(format!("{id}.fmu"));
+    zip_file(&path, &entries)?;
+    println!("wrote {} ({})", path.display(), platforms.join(", "));
+    Ok((md, path))
+}
+
+/// The platforms of the archive entries under `binaries/`: each must be a platform of
+/// [`PLATFORMS`] holding exactly `<id>.<ext>`, and there must be at least one.
+fn check_binaries<'a>(
+    id: &str,
+    names: impl Iterator<Item = &'a str>,
+) -> Result<Vec<&'static str>, String> {
+    let mut found = Vec::new();
+    for name in names {
+        let Some(rest) = name.strip_prefix("binaries/") else {
+            continue;
+        };
+        let (folder, file) = rest.split_once('/').unwrap_or((rest, ""));
+        let platform = PLATFORMS
+            .iter()
+            .find(|p| p.fmi == folder)
+            .ok_or_else(|| format!("binaries/{folder}: not a platform of fmu-pack's PLATFORMS"))?;
+        let expected = format!("{id}.{}", platform.ext);
+        if file != expected {
+            return Err(format!("{name}: binaries/{folder}/ holds only {expected}"));
+        }
+        found.push(platform.fmi);
+    }
+    if found.is_empty() {
+        let expected: Vec<String> = PLATFORMS
+            .iter()
+            .map(|p| format!("binaries/{}/{id}.{}", p.fmi, p.ext))
+            .collect();
         return Err(format!(
-            "{}: missing binary {}",
-            dir.display(),
-            binary.display()
+            "no binary: expected one of {}",
+            expected.join(", ")
         ));
     }
-    let path = out.join(format!("{id}.fmu"));
-    zip_file(&path, &files(dir)?)?;
-    println!("wrote {}", path.display());
-    Ok((md, path))
+    // In the order of PLATFORMS.
+    found.sort_by_key(|f| PLATFORMS.iter().position(|p| p.fmi == *f));
+    Ok(found)
 }
 
 fn escape(s: &str) -> String {
@@ -342,4 +431,64 @@ fn write_ssp(
     zip_file(&path, &entries)?;
     println!("wrote {}", path.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn binaries_are_checked_against_the_platform_table() {
+        let ok = check_binaries(
+            "M",
+            [
+                "binaries/win64/M.dll",
+                "binaries/linux64/M.so",
+                "modelDescription.xml",
+            ]
+            .into_iter(),
+        );
+        assert_eq!(ok, Ok(vec!["linux64", "win64"]));
+        for (names, why) in [
+            (&["modelDescription.xml"][..], "no binary"),
+            (&["binaries/win32/M.dll"][..], "win32: not a platform"),
+            (&["binaries/win64/M.so"][..], "holds only M.dll"),
+            (
+                &["binaries/linux64/bcryptprimitives.so"][..],
+                "holds only M.so",
+            ),
+        ] {
+            let e = check_binaries("M", names.iter().copied()).unwrap_err();
+            assert!(e.contains(why), "{names:?}: {e}");
+        }
+    }
+
+    /// Every cross platform's linker is the one `.cargo/config.toml` gives cargo for its
+    /// target, so the table and cargo cannot disagree.
+    #[test]
+    fn cargo_config_sets_each_cross_linker() {
+        let config = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../.cargo/config.toml"),
+        )
+        .expect(".cargo/config.toml");
+        for p in PLATFORMS {
+            let Some(linker) = p.linker else { continue };
+            let section = format!("[target.{}]", p.target);
+            let start = config
+                .find(&section)
+                .unwrap_or_else(|| panic!(".cargo/config.toml has no {section}"));
+            let body = &config[start + section.len()..];
+            let body = &body[..body.find("\n[").unwrap_or(body.len())];
+            assert!(
+                body.contains(&format!("linker = \"{linker}\"")),
+                "{section} does not set linker = \"{linker}\""
+            );
+            assert!(p.apt.is_some(), "{}: say which package has {linker}", p.fmi);
+        }
+        let names: Vec<&str> = PLATFORMS.iter().map(|p| p.fmi).collect();
+        let mut unique = names.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), names.len(), "{names:?}");
+    }
 }

@@ -77,7 +77,8 @@ pub struct ModelExchange {
 /// `<CoSimulation>` capability flags. Absent attributes mean `false` / `0`, as in the XSD.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CoSimulation {
-    /// Base name of the shared library (`binaries/linux64/<modelIdentifier>.so`).
+    /// Base name of the shared library (`binaries/linux64/<modelIdentifier>.so`,
+    /// `binaries/win64/<modelIdentifier>.dll`).
     pub model_identifier: String,
     pub needs_execution_tool: bool,
     pub can_handle_variable_communication_step_size: bool,
