@@ -10,9 +10,16 @@
 # and ONE line on stderr, starting "build-fmus.sh: WARNING:", names what is missing.
 # RISE_FMU_NO_INSTALL=1 forbids installing (an offline machine).
 # Usage: scripts/build-fmus.sh [OUT_DIR]   (default: target/fmu)
+#        scripts/build-fmus.sh --tools      (only install/check the cross tools, as above, and
+#                                           print the platforms that can be built, one a line)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
+tools_only=0
+if [[ "${1:-}" == --tools ]]; then
+    tools_only=1
+    shift
+fi
 out="${1:-target/fmu}"
 target_dir="${CARGO_TARGET_DIR:-$root/target}"
 release="$target_dir/release"
@@ -65,6 +72,13 @@ while read -r fmi target prefix ext linker apt; do
         echo "build-fmus.sh: WARNING: $fmi NOT BUILT, the archives carry no binaries/$fmi: missing ${why//;/; }" >&2
     fi
 done < <("$release/fmu-pack" platforms)
+if ((tools_only)); then
+    for p in "${platforms[@]}"; do
+        IFS='|' read -r fmi target _ <<<"$p"
+        echo "$fmi ${target:-$host}"
+    done
+    exit 0
+fi
 
 # One cargo invocation per FMU and platform, staged right after its build: feature `export`
 # (the fmi2 C symbols) must not reach another crate through feature unification, or a

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Runs every test of rise-fmu: the README's test command, and what CI runs (.ci/run).
-# Installs what it needs itself (the Python venv, xmllint), then, failing fast:
-#   cargo fmt --check, cargo clippy -D warnings, cargo test, scripts/build-fmus.sh,
-#   the release rise-cosim binary, pytest (exit code 5, no test collected, is a failure).
+# Installs what it needs itself (the Python venv, xmllint, and for the win64 FMU binaries the
+# Rust target x86_64-pc-windows-gnu, mingw-w64 and wine), then, failing fast:
+#   cargo fmt --check, cargo clippy -D warnings (also for the win64 target, FMU crates),
+#   cargo test, scripts/build-fmus.sh, the release rise-cosim binary, pytest (exit code 5, no
+#   test collected, is a failure; tests/python/test_win64_wine.py runs the win64 DLLs under
+#   wine, and says loudly why when it cannot).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -25,11 +28,56 @@ if ! command -v xmllint >/dev/null 2>&1; then
 fi
 xmllint --version 2>&1 | sed -n 1p
 
+step "win64 tools: the cross platforms of fmu-pack's PLATFORMS (rustup target, mingw-w64) and wine"
+# build-fmus.sh --tools installs a missing Rust target or linker (rustup, apt) and prints the
+# platforms it can build; wine (Debian's wine64) runs the win64 tests.
+platforms="$(bash scripts/build-fmus.sh --tools)" || fail "scripts/build-fmus.sh --tools failed"
+echo "$platforms"
+host="$(rustc -vV | sed -n 's/^host: //p')"
+cross_targets="$(awk -v h="$host" '$2 != h { print $2 }' <<<"$platforms")"
+find_wine() {
+    command -v wine64 || { [[ -x /usr/lib/wine/wine64 ]] && echo /usr/lib/wine/wine64; } || command -v wine
+}
+if grep -q '^win64 ' <<<"$platforms" && ! find_wine >/dev/null; then
+    if [[ "$(id -u)" -eq 0 ]] && command -v apt-get >/dev/null 2>&1; then
+        echo "installing wine64 (Debian) for the win64 tests"
+        { DEBIAN_FRONTEND=noninteractive apt-get update -qq \
+            && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends wine64 >/dev/null; } || true
+    fi
+fi
+if ! grep -q '^win64 ' <<<"$platforms"; then
+    printf 'test.sh: WARNING: the win64 tests under wine will be SKIPPED: win64 cannot be built here (see the build-fmus.sh WARNING above)\n' >&2
+elif ! wine="$(find_wine)"; then
+    printf 'test.sh: WARNING: the win64 tests under wine will be SKIPPED: no wine (apt-get install wine64%s)\n' \
+        "$([[ "$(id -u)" -eq 0 ]] || echo ', as root')" >&2
+else
+    echo "wine: $wine ($("$wine" --version 2>/dev/null))"
+    # Present: then a skip of tests/python/test_win64_wine.py is a failure.
+    export RISE_FMU_REQUIRE_WINE=1
+fi
+
 step "cargo fmt --all -- --check"
 cargo fmt --all -- --check || fail "code is not formatted: run 'cargo fmt --all'"
 
 step "cargo clippy --workspace --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings || fail "clippy reported warnings"
+
+# The FMU crates for every cross target that is installed (fmu-pack's PLATFORMS), with the
+# fmi2 entry points: no Unix-only API may hide behind the host's cfg.
+if [[ -n "$cross_targets" ]]; then
+    fmu_packages="$("${CARGO_TARGET_DIR:-target}/release/fmu-pack" models | awk '{ print $1 }')"
+    for t in $cross_targets; do
+        args=(-p fmi-export)
+        features=()
+        for p in $fmu_packages; do
+            args+=(-p "$p")
+            features+=("$p/export")
+        done
+        step "cargo clippy --target $t ${args[*]} --features $(IFS=,; echo "${features[*]}") -- -D warnings"
+        cargo clippy --target "$t" "${args[@]}" --features "$(IFS=,; echo "${features[*]}")" -- -D warnings \
+            || fail "clippy reported warnings for $t"
+    done
+fi
 
 step "cargo test --workspace"
 cargo test --workspace || fail "cargo test failed"

@@ -298,7 +298,8 @@ def _differing_entries(a: pathlib.Path, b: pathlib.Path) -> list[str]:
 def test_reproducible_build(repo_root, tmp_path, figure):
     """Two builds give byte-identical archives: scripts/build-fmus.sh OUT_DIR run twice, the
     second time compiling in a separate cargo target directory (target/repro-check, a full
-    release build on a fresh clone), so that both the compilation and the packing are covered."""
+    release build on a fresh clone), so that both the compilation and the packing are covered,
+    for every platform built (the win64 DLLs too: ld's --no-insert-timestamp, .cargo/config.toml)."""
     script = repo_root / "scripts" / "build-fmus.sh"
     builds = {}
     for label, target in (("a", None), ("b", repo_root / "target" / "repro-check")):
@@ -309,11 +310,15 @@ def test_reproducible_build(repo_root, tmp_path, figure):
         run = subprocess.run(["bash", str(script), str(out)], cwd=repo_root, capture_output=True, text=True, env=env)
         assert run.returncode == 0, f"scripts/build-fmus.sh {out} failed:\n{run.stdout}\n{run.stderr}"
         builds[label] = out
-    names = ["PendulumPlant.fmu", "RiseController.fmu", "ClosedLoop.ssp"]
+    names = ["PendulumPlant.fmu", "RiseController.fmu", "Dahlquist.fmu", "ClosedLoop.ssp"]
     problems = []
     for n in names:
         a, b = builds["a"] / n, builds["b"] / n
         assert a.is_file() and b.is_file(), f"scripts/build-fmus.sh did not write {n}"
+        if n.endswith(".fmu"):
+            with zipfile.ZipFile(a) as z:
+                platforms = sorted({e.split("/")[1] for e in z.namelist() if e.startswith("binaries/")})
+            figure(f"platforms {n}", " ".join(platforms))
         figure(f"sha256 {n}", _sha256(a)[:16], note="" if a.read_bytes() == b.read_bytes() else "(differs)")
         if a.read_bytes() != b.read_bytes():
             problems.append(f"{n}: " + "; ".join(_differing_entries(a, b)))
