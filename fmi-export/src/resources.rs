@@ -233,6 +233,34 @@ mod tests {
         }
     }
 
+    /// Every short URI over the characters that matter either parses or is refused: no panic
+    /// (the parser runs inside fmi2Instantiate).
+    #[test]
+    fn no_uri_makes_it_panic() {
+        let alphabet = ["/", ":", "%", "C", "|", "?", "#", "é", "2", "F", "h"];
+        let mut count = 0;
+        for prefix in [
+            "file:",
+            "file:/",
+            "file://",
+            "file:///",
+            "FILE://localhost",
+            "x",
+        ] {
+            for a in alphabet {
+                for b in alphabet {
+                    for c in alphabet {
+                        for style in [Windows, Posix] {
+                            let _ = file_uri_to_path(&format!("{prefix}{a}{b}{c}"), style);
+                            count += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(count, 6 * 11 * 11 * 11 * 2);
+    }
+
     #[test]
     fn native_style_matches_the_target() {
         assert_eq!(PathStyle::NATIVE == Windows, cfg!(windows));
