@@ -145,3 +145,36 @@ def rise_cosim() -> RiseCosim:
             pytrace=False,
         )
     return RiseCosim(RISE_COSIM)
+
+
+# ----- fmpy's logger proxy (a process-wide C global) -----
+
+_FMPY_DEFAULT_LOGGER = []
+
+
+@pytest.fixture(autouse=True)
+def _restore_fmpy_logger_proxy():
+    """Point fmpy's logger proxy back at fmpy's own printer after every test.
+
+    fmpy 0.3's native proxy (fmpy/logging, `addLoggerProxy`) formats the variadic message and
+    forwards it to ONE Python logger kept in a C global. `simulate_fmu(..., logger=f)` makes that
+    global f's ctypes thunk, which is freed when simulate_fmu returns; from then on every FMU
+    instantiated with fmpy's default callbacks (cosim_loop.Slave, simulate_fmu without a logger)
+    calls freed memory when it logs, e.g. the controller's certificate warnings at
+    fmi2ExitInitializationMode: a segmentation fault or illegal instruction in a LATER test
+    (seen after test_example_model.py::test_bad_parameter_is_refused_by_name). Re-pointing the
+    global at an immortal thunk of fmpy.fmi2.printLogMessage restores fmpy's default behaviour.
+    """
+    yield
+    try:
+        from ctypes import byref
+
+        from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
+        from fmpy.logging import addLoggerProxy
+    except ImportError:
+        return
+    if not _FMPY_DEFAULT_LOGGER:
+        _FMPY_DEFAULT_LOGGER.append(fmi2CallbackLoggerTYPE(printLogMessage))  # alive for the process
+    callbacks = fmi2CallbackFunctions()  # the proxy copies the thunk's address into its global
+    callbacks.logger = _FMPY_DEFAULT_LOGGER[0]
+    addLoggerProxy(byref(callbacks))
