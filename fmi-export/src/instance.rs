@@ -174,7 +174,7 @@ impl<M: Model> Instance<M> {
             None => self.log(
                 Status::Ok,
                 "logEvents",
-                "fmi2Instantiate: no fmuResourceLocation given",
+                "fmi2Instantiate: no fmuResourceLocation given (null, empty or not UTF-8)",
             ),
             Some(uri) => match resource_path(uri) {
                 Ok(path) => {
