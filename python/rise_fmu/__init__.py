@@ -1,0 +1,284 @@
+"""rise_fmu: the RISE pendulum FMUs and their co-simulation engine, for Python.
+
+The package carries two FMI 2.0 Co-Simulation FMUs (``PendulumPlant``, ``RiseController``),
+the closed loop as an SSP 1.0 system (``ClosedLoop.ssp``) and the engine of the
+``rise-cosim`` command line, compiled in (Rust, through pyo3). Every number it returns is
+the command line's, bit for bit:
+
+- :func:`fmu_path`, :func:`ssp_path`: the bundled archives, for fmpy or any FMI tool;
+- :func:`simulate`: one run, as ``rise-cosim simulate`` (a dict of numpy arrays);
+- :func:`report`: the five figures of a run, as ``rise-cosim report --json``;
+- :func:`sweep`: many runs, as ``rise-cosim sweep`` (a pandas DataFrame), on local threads
+  or on a Dask cluster (``pip install rise_fmu[dask]`` for pandas, dask and distributed);
+- :func:`scenarios`: the paper's four scenarios.
+
+Errors are :class:`Error` subclasses (:class:`LoadError`, :class:`SettingError`,
+:class:`SpecError`, :class:`SimulationError`) whose messages are the command line's. The
+GIL is released while Rust runs, so Python threads run simulations and sweeps at the same
+time; Ctrl-C stops a long run or sweep with ``KeyboardInterrupt``.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings as _warnings
+from pathlib import Path
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _native
+from ._native import Error, LoadError, SettingError, SimulationError
+
+__all__ = [
+    "Error",
+    "FmuWarning",
+    "LoadError",
+    "SettingError",
+    "SimulationError",
+    "fmu_path",
+    "report",
+    "scenarios",
+    "simulate",
+    "ssp_path",
+]
+
+_DATA = Path(__file__).resolve().parent / "data"
+
+PathLike = Union[str, "os.PathLike[str]"]
+Settings = Union[Mapping[str, Any], Iterable[str], str, None]
+
+
+class FmuWarning(UserWarning):
+    """A warning an FMU logged (status fmi2Warning), e.g. the controller's "no stability
+    guarantee for these gains", or a note of the master (an FMU that ended the run before
+    the stop time). ``rise-cosim simulate`` prints the same lines on stderr."""
+
+
+def fmu_path(name: str) -> str:
+    """The path of a bundled FMU archive, ``<name>.fmu``.
+
+    ``name`` is a modelIdentifier: ``"PendulumPlant"`` or ``"RiseController"`` (and the
+    example model ``"Dahlquist"``). The file is an ordinary FMI 2.0 Co-Simulation FMU
+    (linux64 binary) that fmpy and other FMI tools open directly, e.g.
+    ``fmpy.simulate_fmu(rise_fmu.fmu_path("PendulumPlant"), stop_time=1.0)``.
+
+    Raises :class:`LoadError` for a name that is not bundled, listing those that are.
+    """
+    path = _DATA / f"{name}.fmu"
+    if not path.is_file():
+        known = sorted(p.stem for p in _DATA.glob("*.fmu"))
+        raise LoadError(
+            f"no bundled FMU named `{name}`; the bundled FMUs are: {', '.join(known)}"
+        )
+    return str(path)
+
+
+def ssp_path() -> str:
+    """The path of the bundled ``ClosedLoop.ssp``: the SSP 1.0 system of the closed loop,
+    components ``plant`` (PendulumPlant) and ``controller`` (RiseController), plant ``q``,
+    ``qdot`` to controller ``q``, ``qdot`` and controller ``u`` to plant ``u``, default
+    experiment 0..20 s. It is the system :func:`simulate` and :func:`sweep` run when none
+    is given."""
+    path = _DATA / "ClosedLoop.ssp"
+    if not path.is_file():
+        raise LoadError(f"the bundled ClosedLoop.ssp is missing from {_DATA}")
+    return str(path)
+
+
+def scenarios() -> Dict[str, Dict[str, Any]]:
+    """The paper's scenarios (design contract §4), as ``rise-cosim scenarios`` lists them:
+    name -> ``{"description", "settings", "start_time", "stop_time", "step"}``; the
+    settings are ``instance.variable=value`` texts applied after the SSP bindings and
+    before ``set``."""
+    return {
+        name: {
+            "description": description,
+            "settings": list(settings),
+            "start_time": start,
+            "stop_time": stop,
+            "step": step,
+        }
+        for name, description, settings, start, stop, step in _native.scenario_table()
+    }
+
+
+def _value_text(value: Any) -> str:
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    return str(value)
+
+
+def _settings(set: Settings) -> List[str]:
+    if set is None:
+        return []
+    if isinstance(set, str):
+        return [set]
+    if isinstance(set, Mapping):
+        return [f"{name}={_value_text(value)}" for name, value in set.items()]
+    items = list(set)
+    for item in items:
+        if not isinstance(item, str):
+            raise TypeError(
+                "set must be a mapping {'instance.variable': value} or a list of "
+                f"'instance.variable=value' strings, not a list holding {item!r}"
+            )
+    return items
+
+
+def _time(name: str, value: Optional[float]) -> Optional[float]:
+    if value is None:
+        return None
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a number, not {value!r}") from None
+
+
+def _arrays(raw: Any) -> Dict[str, np.ndarray]:
+    columns, data, rows, text = raw
+    values = np.frombuffer(data, dtype=np.float64)
+    out: Dict[str, np.ndarray] = {}
+    k = 0
+    for name in columns:
+        if name in text:
+            out[name] = np.array(text[name], dtype=str)
+        else:
+            out[name] = values[k * rows : (k + 1) * rows]
+            k += 1
+    return out
+
+
+def _warn(lines: Iterable[str]) -> None:
+    for line in lines:
+        _warnings.warn(line, FmuWarning, stacklevel=3)
+
+
+def simulate(
+    system: Optional[PathLike] = None,
+    *,
+    scenario: Optional[str] = None,
+    start_time: Optional[float] = None,
+    stop_time: Optional[float] = None,
+    step: Optional[float] = None,
+    set: Settings = None,
+    algorithm: str = "gauss-seidel",
+    columns: Optional[Union[Sequence[str], str]] = None,
+) -> Dict[str, np.ndarray]:
+    """Co-simulate a system with a fixed communication step, as ``rise-cosim simulate``.
+
+    Parameters
+    ----------
+    system:
+        An SSP archive (``.ssp``), a system structure description (``.ssd``) or a single
+        FMU (``.fmu``, a system of one component named by its modelName). Default: the
+        bundled ClosedLoop.ssp (:func:`ssp_path`).
+    scenario:
+        One of the paper's scenarios (``"fig2-rise"``, ``"fig2-pid"``, ``"fig3-smc"``,
+        ``"fig4-tracking"``; see :func:`scenarios`): its settings and its experiment
+        (0..20 s, 1 ms), which ``start_time``, ``stop_time`` and ``step`` override.
+    start_time, stop_time, step:
+        The experiment in s. Defaults: the scenario's, else the SSD's DefaultExperiment
+        (else the first FMU's), else 0, 1 and 1e-3.
+    set:
+        Values set before initialisation, ``{"controller.K_rho[1]": 50,
+        "controller.law": "SlidingMode"}`` or ``["plant.m[1]=0.11", ...]``: numbers,
+        booleans, enumeration items by name. Later values win: SSP bindings, then the
+        scenario, then ``set`` (the command line's ``--set``).
+    algorithm:
+        ``"gauss-seidel"`` (values flow in dependency order, so direct feedthrough sees
+        the current values) or ``"jacobi"`` (all outputs read, then all inputs set).
+    columns:
+        Record only these ``instance.variable`` columns, in this order (a list, or one
+        comma-separated string as on the command line). Default: every input and output of
+        every component.
+
+    Returns
+    -------
+    dict[str, numpy.ndarray]
+        ``"time"`` then one float64 array per column (``"plant.q[1]"``, ...), one value
+        per communication point t_k = t_0 + k*h, t_0 included: bit for bit the numbers of
+        the command line's CSV. String variables are arrays of str.
+
+    Raises
+    ------
+    SettingError
+        An unknown scenario, instance or variable (with suggestions), a bad value, a
+        variable that cannot be set, bad times, an unknown algorithm.
+    LoadError
+        A file that cannot be used (missing, not an archive, bad XML, no binary...).
+    SimulationError
+        An FMU failed during initialisation or a step; its ``result`` attribute holds
+        the rows recorded before, like a return value.
+    KeyboardInterrupt
+        Ctrl-C during the run (checked every 50 ms).
+
+    The FMUs' warnings (e.g. the controller's certificate warning for gains that
+    Proposition 1 does not cover) are issued as :class:`FmuWarning`. The GIL is released
+    while the run goes on.
+
+    Example
+    -------
+    >>> r = rise_fmu.simulate(scenario="fig4-tracking")
+    >>> r["time"][-1], r["plant.q[1]"][-1]
+    """
+    path = ssp_path() if system is None else os.fspath(system)
+    if isinstance(columns, str):
+        columns = [c for c in columns.split(",")]
+    elif columns is not None:
+        columns = [str(c) for c in columns]
+    if not isinstance(algorithm, str):
+        raise TypeError(f"algorithm must be a str, not {algorithm!r}")
+    try:
+        raw, lines = _native.simulate(
+            path,
+            scenario,
+            _time("start_time", start_time),
+            _time("stop_time", stop_time),
+            _time("step", step),
+            _settings(set),
+            algorithm,
+            columns,
+        )
+    except Error as e:
+        raw = getattr(e, "raw", None)
+        e.result = _arrays(raw) if raw is not None else None
+        _warn(getattr(e, "warnings", ()))
+        raise
+    _warn(lines)
+    return _arrays(raw)
+
+
+def report(result: Mapping[str, Any], *, scenario: Optional[str] = None) -> Dict[str, Optional[float]]:
+    """The five figures of one run, as ``rise-cosim report --json`` computes them (the same
+    Rust function), worst joint (design contract §7):
+
+    - ``max_abs_e_last5s``: max |q̃_i| over the last 5 s [rad];
+    - ``rms_e``, ``rms_e_last5s``: RMS of q̃_i over the run and over the last 5 s [rad];
+    - ``max_abs_u_plus_d_last5s``: max |u_i + d_i| over the last 5 s [N.m] (None without
+      ``plant.d`` columns);
+    - ``tv_u_per_s``: total variation of u_i per second over [10, 20] s [N.m/s] (None for
+      a run that ends by 10 s).
+
+    ``result`` is what :func:`simulate` returns (or any mapping of ``time`` and
+    ``instance.variable`` arrays). q̃ is ``controller.e[i]``; without those columns it is
+    ``plant.q[i]`` minus the reference of ``scenario`` (zero for fig2-*/fig3-*, the
+    sinusoid for fig4-tracking). A figure that is not finite is None, as JSON's null.
+    """
+    names = [n for n in result if np.asarray(result[n]).dtype.kind in "fiub"]
+    if "time" in names:
+        names.remove("time")
+        names.insert(0, "time")
+    columns = [np.asarray(result[n], dtype=np.float64) for n in names]
+    rows = len(columns[0]) if columns else 0
+    for n, c in zip(names, columns):
+        if c.ndim != 1 or len(c) != rows:
+            raise Error(f"column `{n}` has shape {c.shape}, `{names[0]}` has {rows} rows")
+    data = np.ascontiguousarray(np.stack(columns)).tobytes() if columns else b""
+    values = _native.report_values(names, data, rows, scenario or "result")
+    return dict(values)
+

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Builds the Python wheel target/wheels/rise_fmu-*.whl (design contract §8): the FMUs first
+# (scripts/build-fmus.sh), then the extension module rise_fmu._native (python/, pyo3, abi3
+# for CPython >= 3.9) with maturin, carrying PendulumPlant.fmu, RiseController.fmu,
+# Dahlquist.fmu, ClosedLoop.ssp, the type stubs and py.typed.
+#
+#   scripts/build-wheel.sh        # then: pip install target/wheels/rise_fmu-*.whl
+#
+# maturin comes from a build venv of its own, .venv-build/ (pinned, made once); PYTHON
+# overrides the interpreter that makes it (default python3).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+target="${CARGO_TARGET_DIR:-$root/target}"
+python="${PYTHON:-python3}"
+maturin_version="1.16.0"
+
+echo "build-wheel: the FMUs (scripts/build-fmus.sh)"
+bash scripts/build-fmus.sh "$target/fmu"
+
+data="python/rise_fmu/data"
+rm -rf "$data"
+mkdir -p "$data"
+for f in PendulumPlant.fmu RiseController.fmu Dahlquist.fmu ClosedLoop.ssp; do
+    cp "$target/fmu/$f" "$data/$f"
+done
+
+venv="$root/.venv-build"
+if ! "$venv/bin/maturin" --version 2>/dev/null | grep -q "maturin $maturin_version"; then
+    echo "build-wheel: making $venv with maturin $maturin_version"
+    rm -rf "$venv"
+    "$python" -m venv "$venv"
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-input \
+        "maturin==$maturin_version"
+fi
+
+echo "build-wheel: maturin build --release"
+rm -f "$root"/target/wheels/rise_fmu-*.whl
+"$venv/bin/maturin" build --release --quiet -m python/Cargo.toml \
+    --interpreter "$venv/bin/python" --out "$root/target/wheels"
+ls -l "$root"/target/wheels/rise_fmu-*.whl
