@@ -36,11 +36,13 @@ __all__ = [
     "LoadError",
     "SettingError",
     "SimulationError",
+    "SpecError",
     "fmu_path",
     "report",
     "scenarios",
     "simulate",
     "ssp_path",
+    "sweep",
 ]
 
 _DATA = Path(__file__).resolve().parent / "data"
@@ -282,3 +284,5 @@ def report(result: Mapping[str, Any], *, scenario: Optional[str] = None) -> Dict
     values = _native.report_values(names, data, rows, scenario or "result")
     return dict(values)
 
+
+from ._sweep import SpecError, sweep  # noqa: E402  (it imports the names above)

@@ -29,6 +29,8 @@ use cosim::system::System;
 use cosim::{ErrorKind, LogRecord, Status};
 use rise_cosim::{report, scenarios, settings};
 
+mod sweep;
+
 create_exception!(
     rise_fmu,
     Error,
@@ -63,7 +65,7 @@ create_exception!(
 );
 
 /// The Python exception for an error of the engine, carrying its command-line message.
-fn engine_error(py: Python<'_>, e: &cosim::Error) -> PyErr {
+pub(crate) fn engine_error(py: Python<'_>, e: &cosim::Error) -> PyErr {
     let message = e.to_string();
     let err = match e {
         cosim::Error::Setting { .. }
@@ -81,7 +83,7 @@ fn engine_error(py: Python<'_>, e: &cosim::Error) -> PyErr {
     with_exit_code(py, err, code)
 }
 
-fn with_exit_code(py: Python<'_>, err: PyErr, code: u8) -> PyErr {
+pub(crate) fn with_exit_code(py: Python<'_>, err: PyErr, code: u8) -> PyErr {
     // An attribute on a fresh exception object cannot fail to be set; if it did, the
     // error itself is still the one to raise.
     let _ = err.value(py).setattr("exit_code", code);
@@ -101,7 +103,7 @@ struct InterruptibleSink {
     interrupted: Option<PyErr>,
 }
 
-const SIGNAL_PERIOD: Duration = Duration::from_millis(50);
+pub(crate) const SIGNAL_PERIOD: Duration = Duration::from_millis(50);
 
 impl InterruptibleSink {
     fn new(results: Results) -> Self {
@@ -451,28 +453,12 @@ fn report_values<'py>(
     let m = py
         .detach(|| report::metrics(&table, scenario))
         .map_err(fail)?;
-    let values = [
-        Some(m.max_abs_error_final()),
-        Some(m.rms_error()),
-        Some(m.rms_error_final()),
-        m.max_abs_u_plus_d_final(),
-        m.u_variation_per_second(),
-    ];
-    Ok(PAPER_KEYS
+    Ok(report::PAPER_METRICS
         .iter()
-        .zip(values)
+        .zip(m.paper_values())
         .map(|(k, v)| (k.to_string(), v.filter(|x| x.is_finite())))
         .collect())
 }
-
-/// The keys of `rise-cosim report --json`.
-const PAPER_KEYS: [&str; 5] = [
-    "max_abs_e_last5s",
-    "rms_e",
-    "rms_e_last5s",
-    "max_abs_u_plus_d_last5s",
-    "tv_u_per_s",
-];
 
 /// The paper's scenarios: `(name, description, settings, start, stop, step)`.
 #[pyfunction]
@@ -500,8 +486,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LoadError", py.get_type::<LoadError>())?;
     m.add("SettingError", py.get_type::<SettingError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("SpecError", py.get_type::<sweep::SpecError>())?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(report_values, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_table, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_describe, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::spec_toml, m)?)?;
     Ok(())
 }

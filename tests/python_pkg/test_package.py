@@ -1,0 +1,92 @@
+"""The installed wheel: where rise_fmu comes from, what it carries, its documentation."""
+
+from __future__ import annotations
+
+import pathlib
+import pydoc
+import sys
+import zipfile
+
+import pytest
+
+import rise_fmu
+
+
+def test_imported_from_the_installed_wheel_not_the_source_tree():
+    here = pathlib.Path(rise_fmu.__file__).resolve()
+    assert pathlib.Path(sys.prefix).resolve() in here.parents, here
+    assert "site-packages" in here.parts
+    assert (here.parent / "_native.abi3.so").is_file()
+
+
+def test_the_wheel_carries_stubs_and_py_typed():
+    pkg = pathlib.Path(rise_fmu.__file__).parent
+    assert (pkg / "py.typed").is_file()
+    stub = (pkg / "_native.pyi").read_text()
+    for name in ("def simulate", "def sweep_run", "class SimulationError", "class SpecError"):
+        assert name in stub
+
+
+@pytest.mark.parametrize("name", ["PendulumPlant", "RiseController", "Dahlquist"])
+def test_fmu_path_names_a_real_fmu(name):
+    path = pathlib.Path(rise_fmu.fmu_path(name))
+    assert path.name == f"{name}.fmu"
+    with zipfile.ZipFile(path) as z:
+        names = z.namelist()
+    assert "modelDescription.xml" in names
+    assert f"binaries/linux64/{name}.so" in names
+
+
+def test_ssp_path_is_the_closed_loop():
+    with zipfile.ZipFile(rise_fmu.ssp_path()) as z:
+        ssd = z.read("SystemStructure.ssd").decode()
+        names = z.namelist()
+    assert 'name="plant"' in ssd and 'name="controller"' in ssd
+    assert "resources/PendulumPlant.fmu" in names and "resources/RiseController.fmu" in names
+
+
+def test_unknown_fmu_name_lists_the_bundled_ones():
+    with pytest.raises(rise_fmu.LoadError) as e:
+        rise_fmu.fmu_path("Pendulum")
+    assert str(e.value) == (
+        "no bundled FMU named `Pendulum`; the bundled FMUs are: Dahlquist, PendulumPlant, RiseController"
+    )
+
+
+def test_scenarios_are_the_clis(cli):
+    from conftest import run_cli
+
+    text = run_cli(cli, "scenarios").stdout
+    s = rise_fmu.scenarios()
+    assert list(s) == ["fig2-rise", "fig2-pid", "fig3-smc", "fig4-tracking"]
+    for name, v in s.items():
+        assert f"{name}  (t = 0 .. 20 s, step 0.001 s)" in text
+        for setting in v["settings"]:
+            assert f"    {setting}\n" in text
+
+
+@pytest.mark.parametrize(
+    "obj, words",
+    [
+        (rise_fmu.simulate, ["scenario", "start_time", "set", "algorithm", "columns", "Returns",
+                             "SimulationError", "GIL", "bit for bit"]),
+        (rise_fmu.sweep, ["spec", "jobs", "shard", "client", "chunk_size", "DataFrame", "retried",
+                          "rise_fmu[dask]"]),
+        (rise_fmu.report, ["max_abs_e_last5s", "rms_e", "rms_e_last5s", "max_abs_u_plus_d_last5s",
+                           "tv_u_per_s", "report --json"]),
+        (rise_fmu.fmu_path, ["PendulumPlant", "RiseController", "fmpy"]),
+        (rise_fmu.ssp_path, ["ClosedLoop.ssp", "plant", "controller"]),
+        (rise_fmu, ["simulate", "sweep", "report", "Dask"]),
+    ],
+)
+def test_help_texts(obj, words):
+    text = pydoc.render_doc(obj, renderer=pydoc.plaintext)
+    for w in words:
+        assert w in text, (obj, w)
+
+
+def test_help_of_the_error_classes():
+    for cls in (rise_fmu.Error, rise_fmu.LoadError, rise_fmu.SettingError, rise_fmu.SpecError,
+                rise_fmu.SimulationError, rise_fmu.FmuWarning):
+        assert cls.__doc__ and len(cls.__doc__) > 60, cls
+    assert "exit code" in rise_fmu.Error.__doc__

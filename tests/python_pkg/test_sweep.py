@@ -1,0 +1,172 @@
+"""rise_fmu.sweep against `rise-cosim sweep`: locally, sharded, and on a Dask LocalCluster
+of two worker processes, one of which is killed mid-sweep."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+import time
+
+import pandas as pd
+import pytest
+
+import rise_fmu
+from conftest import assert_frame_is_cli_table, assert_frames_identical, run_cli
+
+# 2 laws x 5 samples; a normal draw of m[2] with a large spread makes some runs refused
+# (a negative mass), and the runs last past 10 s so that every one of the five figures is
+# there. 2 ms steps keep it short.
+SPEC = """\
+system = "{ssp}"
+scenario = "fig2-rise"
+stop_time = 10.5
+step = 2e-3
+samples = 5
+seed = 18
+
+[set]
+"controller.K_rho[3]" = 60
+
+[grid]
+"controller.law" = ["RISE", "SlidingMode"]
+
+[sample]
+"plant.m[1]" = {{ uniform = [0.09, 0.11] }}
+"plant.m[2]" = {{ normal = [0.1, 0.08] }}
+"plant.k_L" = {{ scale = [0.9, 1.1] }}
+"""
+
+SPEC_DICT = {
+    "scenario": "fig2-rise",
+    "stop_time": 10.5,
+    "step": 2e-3,
+    "samples": 5,
+    "seed": 18,
+    "set": {"controller.K_rho[3]": 60},
+    "grid": {"controller.law": ["RISE", "SlidingMode"]},
+    "sample": {
+        "plant.m[1]": {"uniform": [0.09, 0.11]},
+        "plant.m[2]": {"normal": [0.1, 0.08]},
+        "plant.k_L": {"scale": [0.9, 1.1]},
+    },
+}
+
+
+@pytest.fixture(scope="module")
+def spec(tmp_path_factory):
+    path = tmp_path_factory.mktemp("spec") / "spec.toml"
+    path.write_text(SPEC.format(ssp=rise_fmu.ssp_path()))
+    return path
+
+
+@pytest.fixture(scope="module")
+def cli_table(cli, spec):
+    out = spec.parent / "runs.csv"
+    run_cli(cli, "sweep", spec, "-o", out, "--jobs", "2", "-q")
+    return out
+
+
+@pytest.fixture(scope="module")
+def local(spec):
+    return rise_fmu.sweep(spec, jobs=2)
+
+
+def test_local_sweep_equals_the_cli(local, cli_table):
+    assert_frame_is_cli_table(local, cli_table)
+    assert list(local.columns) == [
+        "run", "grid", "sample", "status", "error", "controller.law", "controller.K_rho[3]",
+        "plant.m[1]", "plant.m[2]", "plant.k_L", "max_abs_e_last5s", "rms_e", "rms_e_last5s",
+        "max_abs_u_plus_d_last5s", "tv_u_per_s",
+    ]
+    statuses = set(local["status"])
+    assert statuses == {"ok", "refused"}, statuses
+    refused = local[local["status"] == "refused"]
+    assert (refused["plant.m[2]"] <= 0).all()
+    assert refused["error"].str.contains("m\\[2\\]").all()
+    assert local.loc[local["status"] == "refused", "rms_e"].isna().all()
+    assert local.loc[local["status"] == "ok", "tv_u_per_s"].notna().all()
+    assert local["run"].tolist() == list(range(10))
+
+
+def test_jobs_and_a_dict_spec_give_the_same_table(local):
+    assert_frames_identical(rise_fmu.sweep(SPEC_DICT, jobs=1), local)
+
+
+def test_shards_are_the_clis_and_concatenate_to_the_sweep(cli, spec, local):
+    parts = []
+    for k in (1, 2, 3):
+        out = spec.parent / f"shard{k}.csv"
+        run_cli(cli, "sweep", spec, "-o", out, "--shard", f"{k}/3", "-q")
+        part = rise_fmu.sweep(spec, shard=f"{k}/3" if k != 2 else (2, 3))
+        assert_frame_is_cli_table(part, out)
+        parts.append(part)
+    merged = pd.concat(parts).sort_values("run").reset_index(drop=True)
+    assert_frames_identical(merged, local)
+
+
+@pytest.mark.parametrize("chunk_size", [None, 3])
+def test_dask_sweep_equals_the_local_one(dask_client, spec, local, cli_table, chunk_size):
+    df = rise_fmu.sweep(spec, client=dask_client, chunk_size=chunk_size)
+    assert_frames_identical(df, local)
+    assert_frame_is_cli_table(df, cli_table)
+
+
+def test_dask_sweep_of_a_dict_spec_and_a_shard(dask_client, local):
+    df = rise_fmu.sweep(SPEC_DICT, client=dask_client, shard="2/2", chunk_size=2)
+    assert_frames_identical(df, local[local["run"] % 2 == 1].reset_index(drop=True))
+
+
+def test_the_workers_load_their_own_bundled_fmus(dask_client):
+    """The task runs in the worker processes, on their own copy of the package."""
+    pids = dask_client.run(os.getpid)
+    assert os.getpid() not in pids.values() and len(pids) == 2
+    paths = dask_client.run(rise_fmu.ssp_path)
+    assert set(paths.values()) == {rise_fmu.ssp_path()}
+
+
+def test_a_worker_killed_mid_sweep(dask_client, tmp_path):
+    """16 chunks of one 20 s run each on two workers; one worker is killed (SIGKILL) while it
+    runs a chunk. The nanny restarts it, Dask reruns the lost chunks, the table is whole and
+    equal to the local sweep."""
+    spec = tmp_path / "kill.toml"
+    spec.write_text(
+        f'system = "{rise_fmu.ssp_path()}"\nscenario = "fig4-tracking"\nstop_time = 20.0\n'
+        'samples = 16\n[sample]\n"plant.m[1]" = { uniform = [0.09, 0.11] }\n'
+    )
+    before = dask_client.run(os.getpid)
+    out: dict = {}
+
+    def run():
+        try:
+            out["df"] = rise_fmu.sweep(spec, client=dask_client, chunk_size=1)
+        except BaseException as e:  # reported below
+            out["error"] = e
+
+    t = threading.Thread(target=run)
+    t.start()
+    victim = None
+    deadline = time.monotonic() + 60
+    while victim is None and time.monotonic() < deadline:
+        busy = [w for w, tasks in dask_client.processing().items()
+                if any(str(k).startswith("rise_fmu-sweep-chunk-") for k in tasks)]
+        if busy and t.is_alive():
+            victim = busy[0]
+        else:
+            time.sleep(0.05)
+    assert victim is not None, "no chunk was seen running"
+    os.kill(before[victim], signal.SIGKILL)
+    killed_at = time.monotonic()
+    t.join(timeout=300)
+    assert not t.is_alive()
+    assert "error" not in out, out.get("error")
+    df = out["df"]
+    assert df["run"].tolist() == list(range(16))
+    assert (df["status"] == "ok").all()
+    assert_frames_identical(df, rise_fmu.sweep(spec, jobs=2))
+    # The victim really died: its process is gone, and a new worker took its place.
+    deadline = killed_at + 60
+    while len(dask_client.scheduler_info()["workers"]) < 2 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    after = dask_client.run(os.getpid)
+    assert before[victim] not in after.values()

@@ -1,0 +1,126 @@
+"""The GIL is released while Rust runs; Ctrl-C stops a long run or sweep."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import pytest
+
+import rise_fmu
+
+SPEC = {"scenario": "fig2-rise", "stop_time": 20.0, "samples": 40,
+        "sample": {"plant.m[1]": {"uniform": [0.09, 0.11]}}}
+
+
+def test_python_runs_while_a_sweep_runs():
+    """While a sweep runs in one thread, the main thread keeps executing bytecode: the
+    longest pause between its iterations is a small part of the sweep's time (with the GIL
+    held, the main thread would wait for the whole sweep). Holds on one core too."""
+    done = threading.Event()
+    elapsed = {}
+
+    def work():
+        t0 = time.perf_counter()
+        rise_fmu.sweep(SPEC, jobs=1)
+        elapsed["sweep"] = time.perf_counter() - t0
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    gaps, last, ticks = [], time.perf_counter(), 0
+    while not done.is_set():
+        now = time.perf_counter()
+        gaps.append(now - last)
+        last, ticks = now, ticks + 1
+        time.sleep(0.001)
+    t.join()
+    assert elapsed["sweep"] > 0.3, elapsed
+    assert ticks > 20
+    assert max(gaps) < 0.25 * elapsed["sweep"], (max(gaps), elapsed["sweep"])
+
+
+def test_two_threads_run_two_sweeps_at_once():
+    """Two threads start the same sweep at once.
+
+    (a) They run at the same time, on any machine: with the GIL held through a sweep, the
+    second could start only when the first ended, so the first would end at half the wall
+    time W of both; released, the OS interleaves them and both end near W. Asserted: the
+    earlier end is after 0.75 W.
+
+    (b) On two free cores they take less than the two one after the other: W over the
+    serial time is about 0.5 (1.0 if serialised). Asserted below 0.85 when the concurrent
+    phase had two cores (process CPU time >= 1.6 W); on a machine whose other work leaves
+    less than that, the ratio is printed and not asserted.
+    """
+    def one():
+        rise_fmu.sweep(SPEC, jobs=1)
+
+    t0 = time.perf_counter()
+    one()
+    one()
+    serial = time.perf_counter() - t0
+
+    ends = {}
+    barrier = threading.Barrier(3)
+
+    def timed(i):
+        barrier.wait()
+        one()
+        ends[i] = time.perf_counter()
+
+    threads = [threading.Thread(target=timed, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    barrier.wait()
+    start, cpu0 = time.perf_counter(), time.process_time()
+    for t in threads:
+        t.join()
+    wall = time.perf_counter() - start
+    cpu = time.process_time() - cpu0
+    first, last = sorted(e - start for e in ends.values())
+    print(f"two sweeps: one after the other {serial:.2f} s; in two threads {wall:.2f} s "
+          f"(ratio {wall / serial:.2f}; ends at {first:.2f} s and {last:.2f} s; "
+          f"CPU {cpu / wall:.2f} x wall)")
+    assert first > 0.75 * last, (first, last)
+    if cpu >= 1.6 * wall:
+        assert wall / serial < 0.85, (wall, serial)
+
+
+CHILD = """
+import sys, time, rise_fmu
+what = sys.argv[1]
+print("started", flush=True)
+t0 = time.perf_counter()
+try:
+    if what == "simulate":
+        rise_fmu.simulate(stop_time=4000.0, columns=["plant.q[1]"])
+    else:
+        rise_fmu.sweep({{"stop_time": 20.0, "samples": 2000}}, jobs=2)
+except KeyboardInterrupt:
+    print(f"interrupted after {{time.perf_counter() - t0:.3f}}", flush=True)
+    sys.exit(7)
+print("finished", flush=True)
+"""
+
+
+@pytest.mark.parametrize("what", ["simulate", "sweep"])
+def test_ctrl_c_stops_a_long_run(what):
+    """SIGINT, as Ctrl-C sends it, ends a run of 4e6 steps (or a sweep of 2000 runs,
+    minutes of work in all) with KeyboardInterrupt within a second."""
+    p = subprocess.Popen([sys.executable, "-c", CHILD.format(), what], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(1.0)
+    sent = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    waited = time.perf_counter() - sent
+    assert p.returncode == 7, (out, err)
+    assert "interrupted after" in out
+    assert waited < 3.0, waited
