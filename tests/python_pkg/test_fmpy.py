@@ -44,3 +44,42 @@ def test_the_readme_closed_loop_with_fmu2slave_equals_simulate():
     assert np.array_equal(bits(loop["time"]), bits(ours["time"]))
     for name in ("plant.q[1]", "plant.q[2]", "plant.q[3]", "controller.u[1]", "controller.u[3]"):
         assert np.array_equal(bits(loop[name]), bits(ours[name])), name
+
+
+def readme_blocks(section: str) -> list[str]:
+    text = (ROOT / "README.md").read_text()
+    body = text.split(f"### {section}\n", 1)[1].split("\n## ", 1)[0].split("\n### ", 1)[0]
+    return [b.split("```", 1)[0] for b in body.split("```python\n")[1:]]
+
+
+def test_the_readmes_fmpy_examples_run_as_written():
+    simulate_block, loop_block = readme_blocks("The bundled FMUs in fmpy")
+    ns: dict = {}
+    exec(simulate_block, ns)
+    assert len(ns["r"]) == 1001 and ns["r"]["q[1]"][0] == 0.6
+    ns = {}
+    exec(loop_block, ns)
+    q = ns["plant"].getReal(ns["y"][:3])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", rise_fmu.FmuWarning)
+        ours = rise_fmu.simulate()
+    for i in (1, 2, 3):
+        assert bits(q[i - 1]) == bits(ours[f"plant.q[{i}]"][-1]), i
+    for f in (ns["plant"], ns["ctrl"]):
+        f.terminate()
+        f.freeInstance()
+
+
+def test_the_readmes_python_examples_run_as_written(tmp_path, monkeypatch):
+    """The first block of the Python section (simulate, report, sweep of the repository's
+    examples/robustness.toml, from the repository's root)."""
+    text = (ROOT / "README.md").read_text()
+    body = text.split("## Python: `pip install rise_fmu`\n", 1)[1]
+    block = body.split("```python\n", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(ROOT)
+    ns: dict = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", rise_fmu.FmuWarning)
+        exec(block, ns)
+    assert ns["r"]["time"][-1] == 20.0
+    assert set(ns["df"]["controller.law"]) == {"RISE", "SlidingMode"} and len(ns["df"]) == 200
