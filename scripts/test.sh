@@ -51,4 +51,7 @@ case $status in
     *) fail "pytest failed (exit code $status)" ;;
 esac
 
+step "scripts/test-wheel.sh (the rise_fmu wheel, installed in a fresh venv: tests/python_pkg)"
+bash scripts/test-wheel.sh -q || fail "the tests of the rise_fmu wheel failed"
+
 printf '\ntest.sh: all tests passed\n'
