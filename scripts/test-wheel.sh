@@ -15,10 +15,36 @@ target="${CARGO_TARGET_DIR:-$root/target}"
 bash scripts/build-wheel.sh
 cargo build --release -q -p rise-cosim --bins
 
+# The plain wheel alone: simulate needs nothing but numpy (a dependency of the wheel), and
+# sweep, without the extra, says which extra to install.
+bare="$root/.venv-wheel-bare"
+rm -rf "$bare"
+"$python" -m venv "$bare"
+wheel="$(ls "$root"/target/wheels/rise_fmu-*.whl)"
+"$bare/bin/python" -m pip install --quiet --disable-pip-version-check --no-input \
+    -c scripts/requirements-wheel.txt "$wheel"
+(cd /tmp && "$bare/bin/python" - <<'PY'
+import importlib.util, warnings
+import rise_fmu
+assert importlib.util.find_spec("pandas") is None and importlib.util.find_spec("dask") is None
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore", rise_fmu.FmuWarning)
+    r = rise_fmu.simulate(scenario="fig4-tracking", stop_time=1.0)
+assert len(r["time"]) == 1001, len(r["time"])
+try:
+    rise_fmu.sweep({"samples": 1})
+except ImportError as e:
+    assert "rise_fmu[dask]" in str(e), e
+else:
+    raise AssertionError("sweep ran without pandas")
+print("test-wheel: the plain wheel simulates with numpy alone; sweep asks for rise_fmu[dask]")
+PY
+)
+rm -rf "$bare"
+
 venv="$root/.venv-wheel"
 rm -rf "$venv"
 "$python" -m venv "$venv"
-wheel="$(ls "$root"/target/wheels/rise_fmu-*.whl)"
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-input \
     -c scripts/requirements-wheel.txt "rise_fmu[dask] @ file://$wheel" pytest FMPy
 "$venv/bin/python" -m pip check
