@@ -102,6 +102,14 @@ def _run_chunk(text: str, file: str, system: Optional[str], ids: List[int], jobs
     return _frame(_native.sweep_run(text, file, ids, jobs, system))
 
 
+def _cores() -> int:
+    """The cores this process may run on (as the command line's default --jobs)."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
 def _same_file(a: str, b: str) -> bool:
     try:
         return os.path.samefile(a, b)
@@ -183,7 +191,7 @@ def sweep(
             e.spec_toml = text
         raise
     if client is None:
-        return _frame(_native.sweep_run(text, file, ids, jobs or (os.cpu_count() or 1)))
+        return _frame(_native.sweep_run(text, file, ids, jobs or _cores()))
 
     from . import ssp_path
 
