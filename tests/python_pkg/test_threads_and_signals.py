@@ -46,17 +46,15 @@ def test_python_runs_while_a_sweep_runs():
 
 
 def test_two_threads_run_two_sweeps_at_once():
-    """Two threads start the same sweep at once.
+    """Two threads run the same sweep at once while the main thread ticks; d is the time
+    of the two sweeps one after the other, W their wall time in two threads.
 
-    (a) They run at the same time, on any machine: with the GIL held through a sweep, the
-    second could start only when the first ended, so the first would end at half the wall
-    time W of both; released, the OS interleaves them and both end near W. Asserted: the
-    earlier end is after 0.75 W.
+    On any machine: neither sweep holds the GIL, so the main thread's longest pause stays a
+    small part of one sweep's time (with the GIL held it would wait out a whole sweep).
 
-    (b) On two free cores they take less than the two one after the other: W over the
-    serial time is about 0.5 (1.0 if serialised). Asserted below 0.85 when the concurrent
-    phase had two cores (process CPU time >= 1.6 W); on a machine whose other work leaves
-    less than that, the ratio is printed and not asserted.
+    W / d is about 0.5 on two free cores and 1.0 if the GIL serialised them; a machine
+    shared with other work moves it towards 1. So it is asserted (< 0.85) when the
+    concurrent phase had two cores (the process's CPU time >= 1.6 W), and printed always.
     """
     def one():
         rise_fmu.sweep(SPEC, jobs=1)
@@ -66,28 +64,24 @@ def test_two_threads_run_two_sweeps_at_once():
     one()
     serial = time.perf_counter() - t0
 
-    ends = {}
-    barrier = threading.Barrier(3)
-
-    def timed(i):
-        barrier.wait()
-        one()
-        ends[i] = time.perf_counter()
-
-    threads = [threading.Thread(target=timed, args=(i,)) for i in range(2)]
+    threads = [threading.Thread(target=one) for _ in range(2)]
+    start, cpu0 = time.perf_counter(), time.process_time()
     for t in threads:
         t.start()
-    barrier.wait()
-    start, cpu0 = time.perf_counter(), time.process_time()
+    gaps, last = [], time.perf_counter()
+    while any(t.is_alive() for t in threads):
+        now = time.perf_counter()
+        gaps.append(now - last)
+        last = now
+        time.sleep(0.001)
     for t in threads:
         t.join()
     wall = time.perf_counter() - start
     cpu = time.process_time() - cpu0
-    first, last = sorted(e - start for e in ends.values())
     print(f"two sweeps: one after the other {serial:.2f} s; in two threads {wall:.2f} s "
-          f"(ratio {wall / serial:.2f}; ends at {first:.2f} s and {last:.2f} s; "
-          f"CPU {cpu / wall:.2f} x wall)")
-    assert first > 0.75 * last, (first, last)
+          f"(ratio {wall / serial:.2f}; CPU {cpu / wall:.2f} x wall; longest pause of the "
+          f"main thread {max(gaps) * 1e3:.0f} ms)")
+    assert max(gaps) < 0.25 * serial / 2, (max(gaps), serial)
     if cpu >= 1.6 * wall:
         assert wall / serial < 0.85, (wall, serial)
 
