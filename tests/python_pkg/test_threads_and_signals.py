@@ -14,7 +14,7 @@ import pytest
 
 import rise_fmu
 
-SPEC = {"scenario": "fig2-rise", "stop_time": 20.0, "samples": 40,
+SPEC = {"scenario": "fig2-rise", "stop_time": 20.0, "samples": 80,
         "sample": {"plant.m[1]": {"uniform": [0.09, 0.11]}}}
 
 
