@@ -334,7 +334,7 @@ fn main() -> ExitCode {
             json,
         } => certificate_settings(scenario.as_deref(), &set).and_then(|items| {
             let items: Vec<&str> = items.iter().map(String::as_str).collect();
-            rise_certificate::cli::gains_command(&items, q_box, json)
+            certificate::cli::gains_command(&items, q_box, json)
                 .map(|text| out!("{text}"))
                 .map_err(|message| Failure::new(Exit::Load, message))
         }),

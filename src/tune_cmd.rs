@@ -1,4 +1,4 @@
-//! `rise-cosim tune`: the paper's procedure (a)-(d) (`rise_certificate::cli::tune_command`),
+//! `rise-cosim tune`: the paper's procedure (a)-(d) (`certificate::cli::tune_command`),
 //! or with `--optimize SPEC.toml` the gains tuned by simulation over a sweep spec's runs
 //! (`rise_cosim::tune_opt`). The command line only; the engines are libraries.
 
@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use rise_certificate::Gains;
+use certificate::Gains;
 use rise_cosim::tune_opt::{self, BoundSetting, Candidate, Request};
 
 use crate::{Exit, Failure, certificate_settings};
@@ -161,7 +161,7 @@ fn gains_from_ssv(flag: &str, file: &str) -> Result<Gains, Failure> {
         items.push(format!("controller.{}={value}", p.name));
     }
     let items: Vec<&str> = items.iter().map(String::as_str).collect();
-    let s = rise_certificate::cli::settings(&items).map_err(bad)?;
+    let s = certificate::cli::settings(&items).map_err(bad)?;
     Ok(s.problem.gains)
 }
 
@@ -195,7 +195,7 @@ pub fn run(a: TuneArgs) -> Result<(), Failure> {
         }
         let items = certificate_settings(a.scenario.as_deref(), &a.set)?;
         let items: Vec<&str> = items.iter().map(String::as_str).collect();
-        let (text, xml) = rise_certificate::cli::tune_command(
+        let (text, xml) = certificate::cli::tune_command(
             &items,
             a.q_box,
             a.alpha,
@@ -292,7 +292,7 @@ pub fn run(a: TuneArgs) -> Result<(), Failure> {
         out!("{}", tune_opt::format_text(&outcome));
     }
     if let Some(path) = &a.ssv {
-        std::fs::write(path, rise_certificate::tune::ssv(&tuned, "tuned-optimized"))
+        std::fs::write(path, certificate::tune::ssv(&tuned, "tuned-optimized"))
             .map_err(|e| Failure::new(Exit::Load, format!("write {}: {e}", path.display())))?;
         if !a.json {
             outln!("wrote {}", path.display());

@@ -22,7 +22,7 @@
 //!   spec's: FMU start values, scenario, `[set]`). (2) With a box R (`--q-box`), every
 //!   condition of Proposition 1 holds with k_g1, k_g2 over |q_i| ≤ R for **each run's own
 //!   plant, disturbance and reference**, with the relative margin m of `rise-cosim tune`: at
-//!   the constants inflated by 1 + m ([`rise_certificate::tune::inflate`]). The plant
+//!   the constants inflated by 1 + m ([`certificate::tune::inflate`]). The plant
 //!   bounds of each run are computed once (they do not depend on the gains); a candidate's
 //!   check is then a few microseconds per run. (3) Every run ends `ok` with finite metrics.
 //! - **Constraint handling: feasibility ranking** (Deb's rules), which a rank-based
@@ -60,17 +60,17 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use certificate::cli::{LawSetting, settings};
+use certificate::signals::signal_norms;
+use certificate::tune::inflate;
+use certificate::{
+    Certificate, Gains, GridOptions, PlantBounds, Problem, Scalars, certified_box, evaluate,
+};
 use cosim::master::Options;
 use cosim::sweep::spec::{SetEntry, SpecValue};
 use cosim::sweep::{Baseline, Metric, Plan, Spec, Status};
 use cosim::system::{System, VarRef};
 use rayon::prelude::*;
-use rise_certificate::cli::{LawSetting, settings};
-use rise_certificate::signals::signal_norms;
-use rise_certificate::tune::inflate;
-use rise_certificate::{
-    Certificate, Gains, GridOptions, PlantBounds, Problem, Scalars, certified_box, evaluate,
-};
 use serde::Serialize;
 
 use crate::report::{PAPER_METRICS, paper_sweep_metric};
@@ -664,7 +664,7 @@ struct RunCertificate {
 /// the boundary and growing without saturating (a margin relative to the condition's own
 /// size would be −1 for every failure of a condition with rhs = 0, such as λm{Q} > 0, and
 /// would give the optimiser no direction).
-fn condition_violation(c: &rise_certificate::Condition) -> f64 {
+fn condition_violation(c: &certificate::Condition) -> f64 {
     let gap = c.rhs - c.lhs;
     if !gap.is_finite() {
         return 10.0;
