@@ -341,6 +341,7 @@ fn master_run(
         call_trace: None,
         fmu_logging: false,
         log_sink: null_sink(),
+        isolate: None,
     };
     let master = Master::new(&s.system, &columns, &options).expect("Master::new");
     let mut opened = None;

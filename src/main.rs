@@ -145,6 +145,13 @@ enum Command {
         /// No progress bar and no summary line.
         #[arg(long, short)]
         quiet: bool,
+        /// Run each FMU instance in a worker process of its own (for FMUs not written
+        /// here): an FMU that crashes (segfault, abort, exit) fails the run with exit 4
+        /// and a message naming the instance, the FMI call, the time and the signal, and
+        /// the rows before it stay in the CSV. Costs a few microseconds per FMU and step
+        /// (docs/benchmarks.md).
+        #[arg(long)]
+        isolate: bool,
     },
     /// Describe an FMU (variables with causality, variability, type, unit, start and
     /// feedthrough; capabilities; default experiment) or a system (components,
@@ -287,7 +294,28 @@ impl From<scenarios::UnknownScenario> for Failure {
     }
 }
 
+/// The hidden subcommand that `--isolate` starts its worker processes with.
+const WORKER_SUBCOMMAND: &str = "__worker";
+
+/// `--isolate`'s worker command: this executable with the hidden subcommand.
+fn isolate_command() -> Result<cosim::isolate::WorkerCommand, Failure> {
+    let exe = std::env::current_exe().map_err(|e| {
+        Failure::new(
+            Exit::Load,
+            format!("--isolate: cannot find this program's executable: {e}"),
+        )
+    })?;
+    Ok(cosim::isolate::WorkerCommand::new(exe, [WORKER_SUBCOMMAND]))
+}
+
 fn main() -> ExitCode {
+    // An `--isolate` worker serves one FMU instance and does nothing else.
+    if std::env::args_os()
+        .nth(1)
+        .is_some_and(|a| a == WORKER_SUBCOMMAND)
+    {
+        return ExitCode::from(u8::try_from(cosim::isolate::worker_main()).unwrap_or(1));
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate {
@@ -305,6 +333,7 @@ fn main() -> ExitCode {
             fmu_logging,
             no_fmu_warnings,
             quiet,
+            isolate,
         } => simulate(SimulateArgs {
             system,
             stop_time,
@@ -320,6 +349,7 @@ fn main() -> ExitCode {
             fmu_logging,
             no_fmu_warnings,
             quiet,
+            isolate,
         }),
         Command::Info { file } => info(&file).map_err(Failure::from),
         Command::Cache { clear } => cache(clear),
@@ -383,6 +413,7 @@ struct SimulateArgs {
     fmu_logging: bool,
     no_fmu_warnings: bool,
     quiet: bool,
+    isolate: bool,
 }
 
 /// Counts rows and remembers the last time, so a failed run can say what it kept.
@@ -450,6 +481,11 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
         call_trace: a.log_fmi_calls.then(cosim::fmi2::stderr_trace),
         fmu_logging: a.fmu_logging,
         log_sink: fmu_log_sink(a.fmu_logging, !a.no_fmu_warnings),
+        isolate: if a.isolate {
+            Some(isolate_command()?)
+        } else {
+            None
+        },
     };
     let master = Master::new(&system, &columns, &options)?;
     if let Some(cycle) = master.algebraic_loop() {

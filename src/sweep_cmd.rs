@@ -116,6 +116,12 @@ pub struct SweepArgs {
     /// No progress line and no summary.
     #[arg(long, short)]
     quiet: bool,
+    /// Run each FMU instance in a worker process of its own (for FMUs not written here):
+    /// an FMU that crashes (segfault, abort, exit) fails only its run, recorded `failed`
+    /// with the instance, the FMI call, the time and the signal, and the sweep goes on.
+    /// Costs a few microseconds per FMU and step (docs/benchmarks.md).
+    #[arg(long)]
+    isolate: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -256,6 +262,11 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
                 crate::fmu_log_sink(false, true)
             } else {
                 cosim::fmi2::null_sink()
+            },
+            isolate: if args.isolate {
+                Some(crate::isolate_command()?)
+            } else {
+                None
             },
             ..Options::default()
         },

@@ -280,6 +280,21 @@ pub enum FmiErrorKind {
     NullPointer,
     /// The FMU state belongs to another instance.
     ForeignState,
+    /// The worker process running the instance ([`crate::isolate`]) died during the call:
+    /// the FMU crashed (a signal, `abort()`) or called `exit()`.
+    WorkerDied {
+        /// How the process ended, e.g. `was killed by signal 11 (SIGSEGV)`.
+        cause: String,
+        /// Calls sent to the worker together with this one (deferred `fmi2Set*`), any of
+        /// which may have been running when it died.
+        along: Option<&'static str>,
+    },
+    /// The worker process running the instance could not be reached, or answered with
+    /// something that is not the protocol.
+    Worker {
+        /// What went wrong.
+        message: String,
+    },
 }
 
 /// A failed FMI call: which instance, which function, and why.
@@ -348,6 +363,16 @@ impl fmt::Display for FmiError {
                 f,
                 "{function} on instance `{instance}`: the FMU state belongs to another instance"
             ),
+            FmiErrorKind::WorkerDied { cause, along } => {
+                write!(f, "instance `{instance}` died in {function}")?;
+                if let Some(other) = along {
+                    write!(f, " (or in the {other} sent with it)")?;
+                }
+                write!(f, ": its worker process {cause}")
+            }
+            FmiErrorKind::Worker { message } => {
+                write!(f, "{function} on instance `{instance}`: {message}")
+            }
         }
     }
 }

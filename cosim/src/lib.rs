@@ -11,12 +11,15 @@
 //!   binary and instantiates it;
 //! - [`ssp`] and [`system`] read SSP 1.0 (`.ssp`, `.ssd`, `.ssv`) into a [`System`]:
 //!   components, checked connections, typed parameter bindings;
+//! - [`isolate`] runs each FMU instance in a worker process of its own, so that an FMU's
+//!   crash fails only the run it is in;
 //! - [`master`] runs a system over fixed communication steps (Gauss–Seidel or Jacobi);
 //! - [`results`] is the CSV format of the results, written as the run goes and read back;
 //! - [`sweep`] runs a system many times (grids, Monte Carlo draws) in parallel, into a
 //!   table that can be resumed after a kill and merged across shards.
 //!
-//! `unsafe` code is confined to [`fmi2`]; every block states why it is sound.
+//! `unsafe` code is confined to [`fmi2`] (and one `prctl` in `isolate`'s OS module);
+//! every block states why it is sound.
 //!
 //! ```no_run
 //! # fn main() -> Result<(), cosim::Error> {
@@ -40,6 +43,7 @@ mod error;
 #[allow(unsafe_code)]
 pub mod fmi2;
 pub mod fmu;
+pub mod isolate;
 pub mod master;
 pub mod order;
 mod plan;

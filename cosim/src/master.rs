@@ -60,6 +60,11 @@
 //! is finished (flushed) before the error is returned. `fmi2Pending` from `fmi2DoStep` (an
 //! asynchronous step, which this master never enables) is a failure too, with that reason.
 //!
+//! With [`Options::isolate`] every instance runs in a worker process ([`crate::isolate`]):
+//! an FMU that crashes (a signal, `abort()`, `exit()`) then fails its call in the same way,
+//! with [`fmi2::FmiErrorKind::WorkerDied`] naming the signal, and the rows so far are kept
+//! as for any failure.
+//!
 //! # An FMU that ends the simulation
 //!
 //! When `fmi2DoStep` returns fmi2Discard and `fmi2GetBooleanStatus(fmi2Terminated)` is
@@ -91,7 +96,8 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use crate::error::Error;
-use crate::fmi2::{self, CallTrace, FmiError, Instance, LogSink, Status, StatusKind};
+use crate::fmi2::{self, CallTrace, FmiError, LogSink, Status, StatusKind};
+use crate::isolate::{Slave, WorkerCommand};
 pub use crate::order::dependency_levels;
 use crate::plan::{self, RecordGroup, Transfer};
 use crate::results::RowSink;
@@ -215,6 +221,10 @@ pub struct Options {
     pub fmu_logging: bool,
     /// Where the FMUs' log messages go.
     pub log_sink: LogSink,
+    /// Run each instance in a worker process started with this command
+    /// ([`crate::isolate`]), so that an FMU's crash fails the run instead of the process;
+    /// `None`: in this process.
+    pub isolate: Option<WorkerCommand>,
 }
 
 impl std::fmt::Debug for Options {
@@ -223,6 +233,7 @@ impl std::fmt::Debug for Options {
             .field("algorithm", &self.algorithm)
             .field("call_trace", &self.call_trace.is_some())
             .field("fmu_logging", &self.fmu_logging)
+            .field("isolate", &self.isolate)
             .finish_non_exhaustive()
     }
 }
@@ -234,6 +245,7 @@ impl Default for Options {
             call_trace: None,
             fmu_logging: false,
             log_sink: fmi2::stderr_sink(),
+            isolate: None,
         }
     }
 }
@@ -267,7 +279,7 @@ pub struct EndedByFmu {
 
 /// A master ready to run one experiment on instantiated components.
 pub struct Master {
-    instances: Vec<Instance>,
+    instances: Vec<Slave>,
     /// Per component: the model permits variable step sizes.
     variable_steps: Vec<bool>,
     transfers: Vec<Transfer>,
@@ -283,6 +295,7 @@ pub struct Master {
     fmu_logging: bool,
     log_sink: LogSink,
     call_trace: Option<CallTrace>,
+    isolate: Option<WorkerCommand>,
     algebraic_loop: Option<Vec<String>>,
     system_file: PathBuf,
     /// Per component, the value reference of each model variable (for bindings).
@@ -329,11 +342,14 @@ impl Master {
         }
         let mut instances = Vec::with_capacity(system.components().len());
         for c in system.components() {
-            let mut inst =
-                c.fmu
-                    .instantiate(&c.name, options.fmu_logging, options.log_sink.clone())?;
-            inst.set_call_trace(options.call_trace.clone());
-            instances.push(inst);
+            instances.push(Slave::instantiate(
+                &c.fmu,
+                &c.name,
+                options.fmu_logging,
+                options.log_sink.clone(),
+                options.call_trace.clone(),
+                options.isolate.as_ref(),
+            )?);
         }
         Ok(Master {
             instances,
@@ -356,6 +372,7 @@ impl Master {
             fmu_logging: options.fmu_logging,
             log_sink: options.log_sink.clone(),
             call_trace: options.call_trace.clone(),
+            isolate: options.isolate.clone(),
             algebraic_loop,
             system_file: system.file().to_path_buf(),
             value_references: system
@@ -438,13 +455,14 @@ impl Master {
             };
             if inst.reset().is_err() {
                 // The new instance is made first: should that fail, the old one stays.
-                let mut fresh = component.fmu.instantiate(
+                *inst = Slave::instantiate(
+                    &component.fmu,
                     &component.name,
                     self.fmu_logging,
                     self.log_sink.clone(),
+                    self.call_trace.clone(),
+                    self.isolate.as_ref(),
                 )?;
-                fresh.set_call_trace(self.call_trace.clone());
-                *inst = fresh;
             }
         }
         Ok(())
@@ -572,10 +590,19 @@ impl Master {
                 Value::Integer(x) => inst.set_integer(&[vr], &[*x]),
                 Value::Boolean(x) => inst.set_boolean(&[vr], &[*x]),
                 Value::String(s) => inst.set_string(&[vr], &[s.as_str()]),
-            };
-            result.map_err(|e| Error::Setting {
-                origin: b.origin.clone(),
-                message: format!("the FMU refused the value {}: {e}", b.value),
+            }
+            // A worker defers sets: wait for this one, so a refusal names its setting.
+            .and_then(|_| inst.flush());
+            result.map_err(|e| match e.kind {
+                // Not a refusal: the FMU crashed.
+                fmi2::FmiErrorKind::WorkerDied { .. } => Error::Simulation {
+                    time: None,
+                    source: e,
+                },
+                _ => Error::Setting {
+                    origin: b.origin.clone(),
+                    message: format!("the FMU refused the value {}: {e}", b.value),
+                },
             })?;
         }
         Ok(())
@@ -590,13 +617,13 @@ impl Master {
         match self.algorithm {
             Algorithm::GaussSeidel => {
                 for t in &mut self.transfers {
-                    t.get(&self.instances)?;
+                    t.get(&mut self.instances)?;
                     t.set(&mut self.instances)?;
                 }
             }
             Algorithm::Jacobi => {
                 for t in &mut self.transfers {
-                    t.get(&self.instances)?;
+                    t.get(&mut self.instances)?;
                 }
                 for t in &self.transfers {
                     t.set(&mut self.instances)?;
@@ -610,7 +637,7 @@ impl Master {
     fn record(&mut self, time: f64, sink: &mut dyn RowSink, rows: &mut u64) -> Result<(), Error> {
         self.row[0] = time;
         for g in &mut self.records {
-            g.read(&self.instances, &mut self.row, &mut self.strings)
+            g.read(&mut self.instances, &mut self.row, &mut self.strings)
                 .map_err(sim(Some(time)))?;
         }
         let written = if self.string_columns.is_empty() {
@@ -628,7 +655,7 @@ impl Master {
 /// and fmi2Terminated = true); fmi2Discard without it stays a failure, and fmi2Pending (an
 /// asynchronous step, which this master never asks for) is refused with its reason after
 /// fmi2CancelStep.
-fn step(inst: &mut Instance, t: f64, h: f64) -> Result<Option<EndedByFmu>, FmiError> {
+fn step(inst: &mut Slave, t: f64, h: f64) -> Result<Option<EndedByFmu>, FmiError> {
     match inst.do_step(t, h, true) {
         Ok(Status::Pending) => {
             let _ = inst.cancel_step();

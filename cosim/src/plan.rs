@@ -5,7 +5,8 @@
 
 use model_description::BaseType;
 
-use crate::fmi2::{FmiError, Instance};
+use crate::fmi2::FmiError;
+use crate::isolate::Slave;
 use crate::system::{System, VarRef};
 
 /// Values of one base type, as an FMI call reads or writes them.
@@ -28,7 +29,7 @@ impl Buffer {
     }
 
     /// `fmi2Get*` of `vrs` into the buffer.
-    fn get(&mut self, inst: &Instance, vrs: &[u32]) -> Result<(), FmiError> {
+    fn get(&mut self, inst: &mut Slave, vrs: &[u32]) -> Result<(), FmiError> {
         match self {
             Buffer::Real(v) => inst.get_real(vrs, v).map(drop),
             Buffer::Integer(v) => inst.get_integer(vrs, v).map(drop),
@@ -41,7 +42,7 @@ impl Buffer {
     }
 
     /// `fmi2Set*` of `vrs` from the buffer.
-    fn set(&self, inst: &mut Instance, vrs: &[u32]) -> Result<(), FmiError> {
+    fn set(&self, inst: &mut Slave, vrs: &[u32]) -> Result<(), FmiError> {
         match self {
             Buffer::Real(v) => inst.set_real(vrs, v),
             Buffer::Integer(v) => inst.set_integer(vrs, v),
@@ -65,12 +66,12 @@ pub(crate) struct Transfer {
 
 impl Transfer {
     /// Reads the source outputs.
-    pub fn get(&mut self, instances: &[Instance]) -> Result<(), FmiError> {
-        self.buffer.get(&instances[self.src], &self.src_vrs)
+    pub fn get(&mut self, instances: &mut [Slave]) -> Result<(), FmiError> {
+        self.buffer.get(&mut instances[self.src], &self.src_vrs)
     }
 
     /// Writes them to the destination inputs.
-    pub fn set(&self, instances: &mut [Instance]) -> Result<(), FmiError> {
+    pub fn set(&self, instances: &mut [Slave]) -> Result<(), FmiError> {
         self.buffer.set(&mut instances[self.dst], &self.dst_vrs)
     }
 }
@@ -202,11 +203,11 @@ impl RecordGroup {
     /// `f64`, Booleans as 0 and 1) or `strings`.
     pub fn read(
         &mut self,
-        instances: &[Instance],
+        instances: &mut [Slave],
         row: &mut [f64],
         strings: &mut [String],
     ) -> Result<(), FmiError> {
-        let inst = &instances[self.component];
+        let inst = &mut instances[self.component];
         if let (Some(start), Buffer::Real(_)) = (self.direct, &self.buffer) {
             let end = start + self.vrs.len();
             return inst.get_real(&self.vrs, &mut row[start..end]).map(drop);

@@ -40,6 +40,7 @@ use std::time::{Duration, Instant};
 use model_description::{BaseType, TypeKind, VariableKind};
 
 use crate::error::Error;
+use crate::fmi2::{FmiError, FmiErrorKind};
 use crate::master::{Experiment, Master, Options};
 use crate::results::{CsvWriter, Results, RowSink};
 use crate::system::{Binding, System, Value, VarRef};
@@ -853,6 +854,15 @@ impl<'p, 'a> Worker<'p, 'a> {
             Ok(()) => (Status::Ok, String::new()),
             Err(e) => {
                 let status = match &e {
+                    // An FMU that crashed at initialisation did not refuse anything.
+                    Error::Simulation {
+                        time: None,
+                        source:
+                            FmiError {
+                                kind: FmiErrorKind::WorkerDied { .. },
+                                ..
+                            },
+                    } => Status::Failed,
                     Error::Setting { .. } | Error::Simulation { time: None, .. } => Status::Refused,
                     _ => Status::Failed,
                 };

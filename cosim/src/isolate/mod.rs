@@ -1,0 +1,211 @@
+//! Isolation: each FMU instance in a worker process of its own, so that an FMU's crash
+//! (a segfault, `abort()`, `exit()`) fails the run it is in, with the instance, the FMI
+//! call and the signal named, and nothing else: the master, its CSV and the other runs of
+//! a sweep go on.
+//!
+//! # How
+//!
+//! [`Options::isolate`](crate::master::Options::isolate) holds a [`WorkerCommand`]: the
+//! program (and arguments) that calls [`worker_main`]. This library knows nothing of a
+//! command line; a front end passes its own executable with a subcommand that calls
+//! `worker_main` first thing (`rise-cosim __worker`). The master then makes each component
+//! a [`Slave::Worker`] instead of a [`Slave::Local`]: it spawns the command with one end of
+//! a Unix socket pair as the child's standard input (the child's standard output goes to
+//! the master's standard error, so an FMU that prints cannot corrupt the protocol), and
+//! the worker loads the FMU's binary from the folder the master extracted, calls
+//! `fmi2Instantiate` and serves calls until the master closes the socket.
+//!
+//! # Protocol ([`wire`])
+//!
+//! Length-prefixed binary frames. A request is a batch of calls run in order up to the
+//! first failure; the reply carries the last call's status and values, or the failing
+//! call's [`FmiError`](crate::fmi2::FmiError). `fmi2Set*` calls made by the master's
+//! exchange return nothing the master needs at once, so they are deferred and travel with
+//! the next call that returns something (a get or `fmi2DoStep`): a step costs one round
+//! trip per call that returns values, and none per set. The FMU's log messages and the
+//! call trace are sent as they happen, ahead of the reply, and reach the master's
+//! [`LogSink`](crate::fmi2::LogSink) and [`CallTrace`](crate::fmi2::CallTrace) in order,
+//! so warnings print as they do in process; a message logged just before a crash arrives
+//! too.
+//!
+//! # Death
+//!
+//! When the socket closes during a call, the master reaps the child and the call fails
+//! with [`FmiErrorKind::WorkerDied`](crate::fmi2::FmiErrorKind::WorkerDied), e.g.
+//! "instance `x` died in fmi2DoStep: its worker process was killed by signal 11
+//! (SIGSEGV)", which the master reports with the time like any failed call; every later
+//! call on that instance fails the same way, and [`Master::reset`](crate::master::Master::reset)
+//! replaces it with a new worker. The worker dies with the master: it exits at the end of
+//! its standard input, and on Linux the kernel kills it when the thread that spawned it
+//! ends (`PR_SET_PDEATHSIG`). It runs in a process group of its own, so a Ctrl-C at the
+//! terminal reaches the master only, which then ends its workers in order.
+//!
+//! # Limits
+//!
+//! The master still loads each binary itself (to read nothing but what
+//! [`System::load`](crate::System::load) needs); its initialisers run in both processes.
+//! FMU states (`fmi2GetFMUstate`…) are not served: the master does not use them. Each
+//! worker has its own copy of the library, so an `fmi2Fatal` poisons that instance only.
+
+mod os;
+mod proxy;
+mod server;
+pub(crate) mod wire;
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+use crate::error::Error;
+use crate::fmi2::{CallTrace, FmiError, Instance, LogSink, Status, StatusKind};
+use crate::fmu::Fmu;
+
+pub use proxy::WorkerInstance;
+
+/// The program that serves one FMU instance: it must call [`worker_main`] and exit with
+/// its code.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct WorkerCommand {
+    /// The executable.
+    pub program: PathBuf,
+    /// Its arguments.
+    pub args: Vec<OsString>,
+}
+
+impl WorkerCommand {
+    /// `program args…`.
+    pub fn new(
+        program: impl Into<PathBuf>,
+        args: impl IntoIterator<Item = impl Into<OsString>>,
+    ) -> WorkerCommand {
+        WorkerCommand {
+            program: program.into(),
+            args: args.into_iter().map(Into::into).collect(),
+        }
+    }
+}
+
+/// Serves one FMU instance to the master on standard input (a Unix socket the master
+/// made), until the master closes it. Returns the process's exit code: 0 after the master
+/// closed the connection, 1 if the connection broke or carried something else (printed on
+/// standard error). Call it before anything else in the worker process, and exit with it.
+pub fn worker_main() -> i32 {
+    os::die_with_parent();
+    server::serve()
+}
+
+/// An FMU instance the master drives: in this process, or in a worker process. The
+/// methods are [`Instance`]'s; for a worker the `fmi2Set*` calls are deferred until the
+/// next call that returns something, or [`Slave::flush`].
+#[derive(Debug)]
+pub enum Slave {
+    /// `fmi2Instantiate` in this process.
+    Local(Instance),
+    /// In a worker process ([`worker_main`]).
+    Worker(WorkerInstance),
+}
+
+/// The calls whose `Instance` methods take `&mut self` and the same arguments.
+macro_rules! forward {
+    ($( $(#[$doc:meta])* $name:ident ( $($arg:ident : $ty:ty),* ) -> $ret:ty; )*) => {
+        $(
+            $(#[$doc])*
+            #[inline]
+            pub fn $name(&mut self $(, $arg: $ty)*) -> $ret {
+                match self {
+                    Slave::Local(i) => i.$name($($arg),*),
+                    Slave::Worker(w) => w.$name($($arg),*),
+                }
+            }
+        )*
+    };
+}
+
+impl Slave {
+    /// Instantiates `fmu` as `name`: in this process, or in a worker started with
+    /// `isolate`. `trace` traces every call ([`Instance::set_call_trace`]).
+    pub fn instantiate(
+        fmu: &Fmu,
+        name: &str,
+        logging_on: bool,
+        log_sink: LogSink,
+        trace: Option<CallTrace>,
+        isolate: Option<&WorkerCommand>,
+    ) -> Result<Slave, Error> {
+        match isolate {
+            None => {
+                let mut inst = fmu.instantiate(name, logging_on, log_sink)?;
+                inst.set_call_trace(trace);
+                Ok(Slave::Local(inst))
+            }
+            Some(command) => Ok(Slave::Worker(WorkerInstance::spawn(
+                command, fmu, name, logging_on, log_sink, trace,
+            )?)),
+        }
+    }
+
+    /// The instance name.
+    pub fn name(&self) -> &str {
+        match self {
+            Slave::Local(i) => i.name(),
+            Slave::Worker(w) => w.name(),
+        }
+    }
+
+    /// Sends the deferred calls of a worker and waits for their outcome (nothing to do in
+    /// process).
+    #[inline]
+    pub fn flush(&mut self) -> Result<(), FmiError> {
+        match self {
+            Slave::Local(_) => Ok(()),
+            Slave::Worker(w) => w.flush(),
+        }
+    }
+
+    forward! {
+        /// `fmi2SetupExperiment`; `None` means "not defined".
+        setup_experiment(tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Result<Status, FmiError>;
+        /// `fmi2EnterInitializationMode`.
+        enter_initialization_mode() -> Result<Status, FmiError>;
+        /// `fmi2ExitInitializationMode`.
+        exit_initialization_mode() -> Result<Status, FmiError>;
+        /// `fmi2Terminate`.
+        terminate() -> Result<Status, FmiError>;
+        /// `fmi2Reset`.
+        reset() -> Result<Status, FmiError>;
+        /// `fmi2CancelStep`.
+        cancel_step() -> Result<Status, FmiError>;
+        /// `fmi2DoStep`.
+        do_step(current_time: f64, step_size: f64, no_set_fmu_state_prior: bool) -> Result<Status, FmiError>;
+        /// `fmi2SetReal`.
+        set_real(vrs: &[u32], values: &[f64]) -> Result<Status, FmiError>;
+        /// `fmi2SetInteger`.
+        set_integer(vrs: &[u32], values: &[i32]) -> Result<Status, FmiError>;
+        /// `fmi2SetBoolean`.
+        set_boolean(vrs: &[u32], values: &[bool]) -> Result<Status, FmiError>;
+        /// `fmi2GetReal` into `values`.
+        get_real(vrs: &[u32], values: &mut [f64]) -> Result<Status, FmiError>;
+        /// `fmi2GetInteger` into `values`.
+        get_integer(vrs: &[u32], values: &mut [i32]) -> Result<Status, FmiError>;
+        /// `fmi2GetBoolean` into `values`.
+        get_boolean(vrs: &[u32], values: &mut [bool]) -> Result<Status, FmiError>;
+        /// `fmi2GetString`.
+        get_string(vrs: &[u32]) -> Result<Vec<String>, FmiError>;
+        /// `fmi2GetBooleanStatus`.
+        get_boolean_status(kind: StatusKind) -> Result<bool, FmiError>;
+        /// `fmi2GetRealStatus`.
+        get_real_status(kind: StatusKind) -> Result<f64, FmiError>;
+    }
+
+    /// `fmi2SetString`.
+    #[inline]
+    pub fn set_string<S: AsRef<str>>(
+        &mut self,
+        vrs: &[u32],
+        values: &[S],
+    ) -> Result<Status, FmiError> {
+        match self {
+            Slave::Local(i) => i.set_string(vrs, values),
+            Slave::Worker(w) => w.set_string(vrs, values),
+        }
+    }
+}
