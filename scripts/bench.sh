@@ -6,7 +6,8 @@
 #   1. cargo bench -p fmu-plant --bench plant_step   (cost of one plant step, RHS evaluations)
 #   2. cargo bench --bench closed_loop                (direct Rust, bare FMI floor, Master, CLI)
 #   3. scripts/bench_python.py                        (fmpy loops, libcosim)
-#   4. instruction counts under callgrind (deterministic, immune to machine load): Ir per
+#   4. scripts/bench-isolate.sh                     (--isolate against in process, per step)
+#   5. instruction counts under callgrind (deterministic, immune to machine load): Ir per
 #      communication step = (Ir of a 4 s run − Ir of a 2 s run) / 2000 steps
 #
 # Usage: scripts/bench.sh
@@ -90,6 +91,9 @@ if [[ "${BENCH_CALLGRIND:-1}" != 0 ]] && command -v valgrind >/dev/null 2>&1; th
     } | tee "$work/startup.txt" >&2
 fi
 
+step "scripts/bench-isolate.sh: --isolate against in process"
+bash scripts/bench-isolate.sh | tee "$work/isolate.txt" >&2
+
 # ----- the table -----------------------------------------------------------------------------
 ir_of() { awk -v k="$1" '$1 == k { print $2 }' "$work/ir.txt"; }
 echo
@@ -122,6 +126,9 @@ if [[ -s "$work/startup.txt" ]]; then
     echo "start-up (callgrind, whole processes, fig4-tracking 20 s):"
     cat "$work/startup.txt"
 fi
+echo
+echo "--isolate (scripts/bench-isolate.sh: simulate fig2-rise, (20 s run - 10 s run) / 10 000 steps, medians):"
+cat "$work/isolate.txt"
 if [[ -s "${work}/plant.txt" ]]; then
     echo
     echo "plant_step (cargo bench -p fmu-plant --bench plant_step), 1 ms step:"

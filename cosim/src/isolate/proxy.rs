@@ -523,13 +523,10 @@ impl WorkerInstance {
         wire::put_u32s(&mut self.send, vrs);
         self.round_trip(F)?;
         let mut out = Vec::with_capacity(vrs.len());
-        let read = self.values().strs_into(&mut out).and_then(|()| {
-            if out.len() == vrs.len() {
-                Ok(())
-            } else {
-                Err(Malformed("a reply with another number of values"))
-            }
-        });
+        let mut read = self.values().strs_into(&mut out);
+        if read.is_ok() && out.len() != vrs.len() {
+            read = Err(Malformed("a reply with another number of values"));
+        }
         read.map_err(|m| self.bad_reply(F, m))?;
         Ok(out)
     }
