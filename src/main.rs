@@ -2,19 +2,22 @@
 //!
 //! Exit codes: 0 success; 2 usage errors (clap's); 3 load and validation errors (missing
 //! or broken file, bad XML, unknown instance, variable or scenario, bad value); 4
-//! simulation failures (an FMI call returned fmi2Discard, fmi2Error or fmi2Fatal, or the
-//! results could not be written during the run). An FMU that ends the simulation itself
-//! (fmi2Discard with fmi2Terminated = true) ends the run normally: exit 0, with a note.
+//! simulation failures (an FMI call returned fmi2Discard, fmi2Error or fmi2Fatal, an FMU
+//! crashed or called exit() inside an FMI call, or the results could not be written during
+//! the run); 130 / 143 a run stopped by SIGINT / SIGTERM. An FMU that ends the simulation
+//! itself (fmi2Discard with fmi2Terminated = true) ends the run normally: exit 0, with a note.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
 use cosim::master::{Algorithm, Experiment, Master, Options};
-use cosim::results::{CsvWriter, RowSink};
+use cosim::results::{CsvWriter, Shortest};
 use cosim::system::System;
 use cosim::{Error, ErrorKind};
 use model_description::{Causality, ModelDescription, ScalarVariable, TypeKind, VariableKind};
@@ -46,6 +49,9 @@ macro_rules! out {
 
 mod tune_cmd;
 
+/// `--max-rows` by default: 10^7 rows (the paper's runs have 20 001).
+const DEFAULT_MAX_ROWS: u64 = 10_000_000;
+
 const ABOUT: &str = "Co-simulation master for FMI 2.0 Co-Simulation FMUs and SSP 1.0 systems";
 
 const LONG_ABOUT: &str = "\
@@ -56,10 +62,14 @@ sources relative to it) or a single FMU (.fmu). A single FMU is a system of one 
 whose instance name is the FMU's modelName (see `rise-cosim info FMU`).
 
 Exit codes: 0 ok, 2 usage error, 3 load or validation error (file, XML, unknown instance,
-variable or scenario, bad value), 4 simulation failure (an FMU returned fmi2Discard,
-fmi2Error or fmi2Fatal; the rows computed before it are kept in the CSV). An FMU that ends
-the simulation itself (fmi2Discard with fmi2Terminated = true, as the Reference FMU Stair
-does) ends the run normally at its last successful time: exit 0, with a note on stderr.";
+variable or scenario, bad value, a run over --max-rows or the free disk space), 4
+simulation failure (an FMU returned fmi2Discard, fmi2Error or fmi2Fatal, crashed with a
+signal or called exit() inside an FMI call, or the CSV could not be written; every complete
+row computed before it is kept in the CSV, and stderr says how many), 130 / 143 `simulate`
+stopped by SIGINT (Ctrl-C) / SIGTERM at a communication point: every instance terminated,
+the complete rows kept (a second Ctrl-C ends at once). An FMU that ends the simulation
+itself (fmi2Discard with fmi2Terminated = true, as the Reference FMU Stair does) ends the
+run normally at its last successful time: exit 0, with a note on stderr.";
 
 #[derive(Parser, Debug)]
 #[command(name = "rise-cosim", version, about = ABOUT, long_about = LONG_ABOUT)]
@@ -145,6 +155,11 @@ enum Command {
         /// No progress bar and no summary line.
         #[arg(long, short)]
         quiet: bool,
+        /// Refuse a run of more rows (communication points) than this, before anything is
+        /// written; 0: no limit. A run whose CSV would not fit in the free space of the
+        /// output's folder is refused too.
+        #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_ROWS)]
+        max_rows: u64,
     },
     /// Describe an FMU (variables with causality, variability, type, unit, start and
     /// feedthrough; capabilities; default experiment) or a system (components,
@@ -305,6 +320,7 @@ fn main() -> ExitCode {
             fmu_logging,
             no_fmu_warnings,
             quiet,
+            max_rows,
         } => simulate(SimulateArgs {
             system,
             stop_time,
@@ -320,6 +336,7 @@ fn main() -> ExitCode {
             fmu_logging,
             no_fmu_warnings,
             quiet,
+            max_rows,
         }),
         Command::Info { file } => info(&file).map_err(Failure::from),
         Command::Cache { clear } => cache(clear),
@@ -383,37 +400,106 @@ struct SimulateArgs {
     fmu_logging: bool,
     no_fmu_warnings: bool,
     quiet: bool,
+    max_rows: u64,
 }
 
-/// Counts rows and remembers the last time, so a failed run can say what it kept.
-struct Counting<S> {
-    inner: S,
-    rows: u64,
-    last_time: Option<f64>,
+/// SIGINT and SIGTERM set the returned flag (the master stops at the next communication
+/// point) and record which signal it was; a second one ends the process at once. SIGXFSZ
+/// (a file size limit) is caught, so that a write past it fails with EFBIG and is reported
+/// like a full disk instead of killing the process. FMU crashes are reported (exit 4).
+fn install_signal_handlers() -> (Arc<AtomicBool>, Arc<AtomicUsize>) {
+    use signal_hook::consts::{SIGINT, SIGTERM, SIGXFSZ};
+    let stop = Arc::new(AtomicBool::new(false));
+    let which = Arc::new(AtomicUsize::new(0));
+    for sig in [SIGINT, SIGTERM] {
+        let installed =
+            signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, Arc::clone(&stop))
+                .and_then(|_| {
+                    signal_hook::flag::register_usize(sig, Arc::clone(&which), sig as usize)
+                })
+                .and_then(|_| signal_hook::flag::register(sig, Arc::clone(&stop)));
+        if let Err(e) = installed {
+            eprintln!("rise-cosim: warning: cannot handle signal {sig}: {e}");
+        }
+    }
+    if let Err(e) = signal_hook::flag::register(SIGXFSZ, Arc::new(AtomicBool::new(false))) {
+        eprintln!("rise-cosim: warning: cannot handle SIGXFSZ: {e}");
+    }
+    if let Err(e) = cosim::os::install_crash_handler("rise-cosim") {
+        eprintln!("rise-cosim: warning: FMU crashes will not be reported: {e}");
+    }
+    (stop, which)
 }
 
-impl<S: RowSink> RowSink for Counting<S> {
-    fn row(&mut self, values: &[f64]) -> std::io::Result<()> {
-        self.inner.row(values)?;
-        self.rows += 1;
-        self.last_time = values.first().copied();
-        Ok(())
+/// The name of a stop signal, for the message.
+fn signal_name(sig: usize) -> &'static str {
+    match sig as i32 {
+        signal_hook::consts::SIGINT => "SIGINT",
+        signal_hook::consts::SIGTERM => "SIGTERM",
+        _ => "a signal",
     }
-    fn row_with_strings(&mut self, values: &[f64], strings: &[String]) -> std::io::Result<()> {
-        self.inner.row_with_strings(values, strings)?;
-        self.rows += 1;
-        self.last_time = values.first().copied();
-        Ok(())
+}
+
+/// Refuses a run of more than `max_rows` rows (0: no limit) or whose CSV would not fit in
+/// the free space of `output`'s folder, with the estimate; nothing is written.
+fn check_size(
+    experiment: &Experiment,
+    master: &Master,
+    output: &Path,
+    max_rows: u64,
+) -> Result<(), Failure> {
+    let rows = experiment.steps().saturating_add(1);
+    let strings = master.string_columns().len() as u64;
+    let numbers = master.columns().len() as u64 - strings + 1;
+    // Round-trip numbers are ~18 characters (up to 24), plus the comma.
+    let per_row = numbers * 20 + strings * 32;
+    let bytes = rows as f64 * per_row as f64;
+    let what = || {
+        format!(
+            "{rows} rows ({} steps of {} s from {} to {} s) of {} columns, about {:.2e} bytes",
+            experiment.steps(),
+            Shortest(experiment.step_size()),
+            Shortest(experiment.start_time()),
+            Shortest(experiment.stop_time()),
+            numbers + strings,
+            bytes
+        )
+    };
+    if max_rows > 0 && rows > max_rows {
+        return Err(Failure::new(
+            Exit::Load,
+            format!(
+                "the run would write {}, more than --max-rows {max_rows} allows; use a \
+                 larger --step or a shorter run, or raise the limit (--max-rows 0: none)",
+                what()
+            ),
+        ));
     }
-    fn finish(&mut self) -> std::io::Result<()> {
-        self.inner.finish()
+    let folder = match output.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if let Ok(free) = cosim::os::available_space(folder)
+        && bytes > free as f64
+    {
+        return Err(Failure::new(
+            Exit::Load,
+            format!(
+                "the run would write {}, but only {:.2e} bytes are free in {}",
+                what(),
+                free as f64,
+                folder.display()
+            ),
+        ));
     }
+    Ok(())
 }
 
 fn simulate(a: SimulateArgs) -> Result<(), Failure> {
     // Look the scenario up before loading anything: an unknown name is a usage mistake
     // that should not wait for two FMUs to be extracted.
     let scenario = a.scenario.as_deref().map(scenarios::find).transpose()?;
+    let (stop_flag, stop_signal) = install_signal_handlers();
     let system = System::load(&a.system)?;
     let bindings = settings::parameter_bindings(&system, scenario, &a.parameters, &a.set)?;
     let start = a
@@ -451,7 +537,8 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
         fmu_logging: a.fmu_logging,
         log_sink: fmu_log_sink(a.fmu_logging, !a.no_fmu_warnings),
     };
-    let master = Master::new(&system, &columns, &options)?;
+    let mut master = Master::new(&system, &columns, &options)?;
+    master.set_stop_flag(Some(Arc::clone(&stop_flag)));
     if let Some(cycle) = master.algebraic_loop() {
         eprintln!(
             "rise-cosim: note: algebraic loop {} is broken by the Jacobi one-step delay",
@@ -461,13 +548,9 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
     let output = a
         .output
         .unwrap_or_else(|| default_output(&a.system, a.scenario.as_deref()));
-    let writer =
+    check_size(&experiment, &master, &output, a.max_rows)?;
+    let mut sink =
         CsvWriter::create_with_strings(&output, master.columns(), master.string_columns())?;
-    let mut sink = Counting {
-        inner: writer,
-        rows: 0,
-        last_time: None,
-    };
     let show_progress = !a.quiet && !a.log_fmi_calls && std::io::stderr().is_terminal();
     let mut bar = Progress::new(show_progress, experiment);
     let result = master.run(&experiment, &bindings, &mut sink, &mut |k, n| {
@@ -482,9 +565,9 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
                      (fmi2DoStep from t = {} returned fmi2Discard with fmi2Terminated = true); \
                      the run stops there, before the stop time {}",
                     end.instance,
-                    end.time,
-                    end.step_start,
-                    experiment.stop_time()
+                    Shortest(end.time),
+                    Shortest(end.step_start),
+                    Shortest(experiment.stop_time())
                 );
             }
             if !a.quiet {
@@ -496,9 +579,9 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
                     "rise-cosim: {} steps of {} s from {} to {} s ({}) in {:.3} s; {} rows \
                      written to {}",
                     report.steps,
-                    experiment.step_size(),
-                    experiment.start_time(),
-                    last,
+                    Shortest(experiment.step_size()),
+                    Shortest(experiment.start_time()),
+                    Shortest(last),
                     options.algorithm,
                     report.elapsed.as_secs_f64(),
                     report.rows,
@@ -507,19 +590,22 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
             }
             Ok(())
         }
+        Err(Error::Stopped { time }) => {
+            let sig = stop_signal.load(Ordering::Relaxed);
+            Err(Failure {
+                code: 128 + sig as u8,
+                message: format!(
+                    "stopped by {} at t = {}: every instance was terminated; {}",
+                    signal_name(sig),
+                    Shortest(time),
+                    sink.summary()
+                ),
+            })
+        }
         Err(e) => {
             let mut f = Failure::from(e);
-            match sink.last_time {
-                Some(t) => f.message.push_str(&format!(
-                    "\nrise-cosim: the {} rows up to t = {t} are in {}",
-                    sink.rows,
-                    output.display()
-                )),
-                None => f.message.push_str(&format!(
-                    "\nrise-cosim: {} holds only the header",
-                    output.display()
-                )),
-            }
+            f.message
+                .push_str(&format!("\nrise-cosim: {}", sink.summary()));
             Err(f)
         }
     }
@@ -609,12 +695,12 @@ impl Progress {
             0.0
         };
         eprint!(
-            "\r[{}{}] {:5.1}%  t = {:.3} / {} s  ETA {:.0} s ",
+            "\r[{}{}] {:5.1}%  t = {} / {} s  ETA {:.0} s ",
             "#".repeat(filled),
             " ".repeat(WIDTH - filled),
             100.0 * fraction,
-            self.experiment.time(k),
-            self.experiment.stop_time(),
+            Shortest(millis(self.experiment.time(k))),
+            Shortest(self.experiment.stop_time()),
             remaining
         );
     }
@@ -623,6 +709,15 @@ impl Progress {
         if self.last_draw.is_some() {
             eprint!("\r{}\r", " ".repeat(80));
         }
+    }
+}
+
+/// `t` rounded to the millisecond (for the progress bar; huge times as they are).
+fn millis(t: f64) -> f64 {
+    if t.abs() < 1e12 {
+        (t * 1e3).round() / 1e3
+    } else {
+        t
     }
 }
 

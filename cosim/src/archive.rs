@@ -294,8 +294,9 @@ pub fn extract_with(archive: &Path, options: &ExtractOptions) -> Result<Extracte
         Some(p) => p.clone(),
         None => std::env::temp_dir(),
     };
+    let prefix = format!("cosim-{}-", std::process::id());
     let dir = tempfile::Builder::new()
-        .prefix("cosim-")
+        .prefix(&prefix)
         .tempdir_in(&parent)
         .map_err(|source| Error::Io {
             action: "create a temporary folder in",
@@ -310,13 +311,91 @@ pub fn extract_with(archive: &Path, options: &ExtractOptions) -> Result<Extracte
         }
     })?;
 
-    // On error `dir` drops here and takes the partial extraction with it.
-    write_entries(&mut zip, archive, dir.path(), &plan, options.max_total_size)?;
-
-    Ok(ExtractedArchive {
+    // The system's temporary folder is shared: remove only our own user's leftovers.
+    {
+        use std::os::unix::fs::MetadataExt;
+        let uid = fs::metadata(dir.path()).map(|m| m.uid()).ok();
+        remove_stale_temporaries(&parent, TEMPORARY_PREFIXES_TMP, uid);
+    }
+    // Removed by the crash path too (an FMU crash ends the process without drops).
+    crate::os::register_temporary(dir.path().to_path_buf());
+    let extracted = ExtractedArchive {
         dir: Folder::Temporary(dir),
         archive: archive.to_path_buf(),
-    })
+    };
+    // On error `extracted` drops here and takes the partial extraction with it.
+    write_entries(
+        &mut zip,
+        archive,
+        extracted.path(),
+        &plan,
+        options.max_total_size,
+    )?;
+    Ok(extracted)
+}
+
+/// Name prefixes of the temporary entries this module makes in the cache folder, each
+/// followed by the pid of the process that made it (`.stale-<key>-<pid>` ends with it).
+const TEMPORARY_PREFIXES_CACHE: &[&str] = &[".tmp-", ".probe-", ".stale-", ".cosim-"];
+/// The same in the system's temporary folder (the extraction without a cache).
+const TEMPORARY_PREFIXES_TMP: &[&str] = &["cosim-"];
+/// A temporary entry whose maker cannot be told alive or dead is removed after this long;
+/// one whose pid is alive (maybe reused by another process), after a day.
+const STALE_UNKNOWN: std::time::Duration = std::time::Duration::from_secs(10 * 60);
+const STALE_ALWAYS: std::time::Duration = std::time::Duration::from_secs(24 * 3600);
+
+/// Removes the temporary folders in `dir` left by processes that were killed (SIGKILL, a
+/// power cut) while extracting or running: entries named with one of `prefixes` and a pid
+/// that is no longer alive, or very old ones. Entries of this process and of live ones
+/// stay; with `uid`, only folders of that owner are touched.
+fn remove_stale_temporaries(dir: &Path, prefixes: &[&str], uid: Option<u32>) {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    let me = std::process::id();
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let Some(prefix) = prefixes.iter().find(|p| name.starts_with(**p)) else {
+            continue;
+        };
+        let Ok(meta) = fs::symlink_metadata(e.path()) else {
+            continue;
+        };
+        if !meta.is_dir() || uid.is_some_and(|u| u != meta.uid()) {
+            continue;
+        }
+        let rest = &name[prefix.len()..];
+        let pid = if *prefix == ".stale-" {
+            rest.rsplit('-').next()
+        } else {
+            rest.split('-').next()
+        }
+        .and_then(|p| p.parse::<u32>().ok());
+        let age = meta
+            .modified()
+            .ok()
+            .and_then(|m| m.elapsed().ok())
+            .unwrap_or_default();
+        let stale = match pid.map(|p| (p, crate::os::process_alive(p))) {
+            Some((p, _)) if p == me => false,
+            Some((_, Some(false))) => true,
+            Some((_, Some(true))) => age > STALE_ALWAYS,
+            _ => age > STALE_UNKNOWN,
+        };
+        if stale {
+            let _ = fs::remove_dir_all(e.path());
+        }
+    }
+}
+
+impl Drop for ExtractedArchive {
+    fn drop(&mut self) {
+        if let Folder::Temporary(t) = &self.dir {
+            crate::os::unregister_temporary(t.path());
+        }
+    }
 }
 
 /// A cache folder we may use: it exists or can be made, is a real folder (no link), mode
@@ -337,16 +416,22 @@ fn usable_cache(cache: &Path) -> bool {
     {
         return false;
     }
-    match tempfile::Builder::new().prefix(".probe-").tempdir_in(cache) {
+    let prefix = format!(".probe-{}-", std::process::id());
+    let usable = match tempfile::Builder::new().prefix(&prefix).tempdir_in(cache) {
         Ok(probe) => fs::metadata(probe.path()).is_ok_and(|m| m.uid() == meta.uid()),
         Err(_) => false,
+    };
+    if usable {
+        remove_stale_temporaries(cache, TEMPORARY_PREFIXES_CACHE, None);
     }
+    usable
 }
 
 /// A new private (0700) temporary folder in `parent`.
 fn private_folder(parent: &Path) -> Result<tempfile::TempDir, Error> {
+    let prefix = format!(".tmp-{}-", std::process::id());
     let dir = tempfile::Builder::new()
-        .prefix(".cosim-")
+        .prefix(&prefix)
         .tempdir_in(parent)
         .map_err(|source| Error::Io {
             action: "create a temporary folder in",

@@ -262,6 +262,13 @@ pub enum Error {
         /// What is wrong, with suggestions.
         message: String,
     },
+    /// The run was stopped at a communication point by its stop flag
+    /// ([`crate::master::Master::set_stop_flag`], e.g. on SIGINT): every instance was
+    /// terminated, and the rows up to that point have been handed to the results sink.
+    Stopped {
+        /// The communication point it stopped at.
+        time: f64,
+    },
     /// An FMI call failed while the system was being initialised or stepped. The results
     /// recorded before the failure have been handed to the results sink.
     Simulation {
@@ -442,7 +449,16 @@ impl fmt::Display for Error {
             Error::Simulation {
                 time: Some(t),
                 source,
-            } => write!(f, "simulation failed at t = {t}: {source}"),
+            } => write!(
+                f,
+                "simulation failed at t = {}: {source}",
+                crate::results::Shortest(*t)
+            ),
+            Error::Stopped { time } => write!(
+                f,
+                "the run was stopped at t = {}; every instance was terminated",
+                crate::results::Shortest(*time)
+            ),
             Error::Simulation { time: None, source } => {
                 write!(f, "initialisation failed: {source}")
             }
@@ -477,9 +493,10 @@ impl Error {
     /// The kind of this error.
     pub fn kind(&self) -> ErrorKind {
         match self {
-            Error::Simulation { .. } | Error::Fmi(_) | Error::WriteResults { .. } => {
-                ErrorKind::Simulation
-            }
+            Error::Simulation { .. }
+            | Error::Fmi(_)
+            | Error::WriteResults { .. }
+            | Error::Stopped { .. } => ErrorKind::Simulation,
             _ => ErrorKind::Load,
         }
     }

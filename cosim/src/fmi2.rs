@@ -1,6 +1,7 @@
 //! The FMI 2.0 C API: its types, a `dlopen`ed function table, and a safe [`Instance`].
 //!
-//! This is the only module with `unsafe` code. Everything the FMU binary can do to us
+//! With [`crate::os`] the only module with `unsafe` code. Every FFI call into the FMU runs
+//! inside [`crate::os::in_call`] (a few relaxed stores), so a crash names its call. Everything the FMU binary can do to us
 //! passes through here, so the rules are strict: every FMI 2.0 common and Co-Simulation
 //! function is resolved at load time (a missing one is an error naming it, never a crash
 //! on first use); every wrapper checks slice lengths before handing pointers to C; every
@@ -22,6 +23,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 use crate::error::Error;
+use crate::os;
 
 pub use fmi2_abi::*;
 
@@ -712,6 +714,9 @@ pub struct Instance {
     log: Arc<LogContext>,
     _strings: [CString; 3],
     trace: Option<CallTrace>,
+    /// The communication point of the next call, for the crash report ([`crate::os`]):
+    /// NaN before fmi2SetupExperiment, then the start time, then the end of the last step.
+    time: f64,
 }
 
 // SAFETY: FMI 2.0 lets an instance be used from any thread as long as calls on it are not
@@ -773,17 +778,22 @@ impl Instance {
         // SAFETY: every pointer is valid and NUL-terminated where required, and
         // `callbacks`, `log` and the strings are moved into the Instance, which keeps
         // them alive until after fmi2FreeInstance.
-        let component = unsafe {
-            (library.functions.instantiate)(
-                name.as_ptr(),
-                args.fmu_type,
-                guid.as_ptr(),
-                resources.as_ptr(),
-                &*callbacks,
-                c_bool(args.visible),
-                c_bool(args.logging_on),
-            )
-        };
+        let component = os::in_call(
+            args.instance_name,
+            &"fmi2Instantiate",
+            f64::NAN,
+            || unsafe {
+                (library.functions.instantiate)(
+                    name.as_ptr(),
+                    args.fmu_type,
+                    guid.as_ptr(),
+                    resources.as_ptr(),
+                    &*callbacks,
+                    c_bool(args.visible),
+                    c_bool(args.logging_on),
+                )
+            },
+        );
         if component.is_null() {
             return Err(Error::Instantiate {
                 library: library.path.clone(),
@@ -800,6 +810,7 @@ impl Instance {
             log,
             _strings: [name, guid, resources],
             trace: None,
+            time: f64::NAN,
         })
     }
 
@@ -940,14 +951,14 @@ impl Instance {
             .collect::<Result<Vec<_>, _>>()?;
         let pointers: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: `pointers` holds `len` valid strings that outlive the call.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().set_debug_logging)(
                 self.component,
                 c_bool(logging_on),
                 pointers.len(),
                 pointers.as_ptr(),
             )
-        };
+        });
         self.traced(F, raw, || {
             format!("loggingOn={logging_on}, categories={categories:?}")
         })
@@ -962,8 +973,9 @@ impl Instance {
     ) -> Result<Status, FmiError> {
         const F: &str = "fmi2SetupExperiment";
         self.ready(F)?;
+        self.time = start_time;
         // SAFETY: plain values on a live component.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().setup_experiment)(
                 self.component,
                 c_bool(tolerance.is_some()),
@@ -972,7 +984,7 @@ impl Instance {
                 c_bool(stop_time.is_some()),
                 stop_time.unwrap_or(0.0),
             )
-        };
+        });
         self.traced(F, raw, || {
             format!(
                 "toleranceDefined={}, tolerance={}, startTime={start_time}, stopTimeDefined={}, stopTime={}",
@@ -986,44 +998,45 @@ impl Instance {
 
     fn simple_call(
         &mut self,
-        function: &'static str,
+        name: &'static &'static str,
         f: unsafe extern "C" fn(Fmi2Component) -> Fmi2Status,
     ) -> Result<Status, FmiError> {
+        let function: &'static str = name;
         self.ready(function)?;
         // SAFETY: `f` is one of the table's `(fmi2Component) -> fmi2Status` functions and
         // the component is live.
-        let raw = unsafe { f(self.component) };
+        let raw = os::in_call(&self.name, name, self.time, || unsafe { f(self.component) });
         self.traced(function, raw, String::new)
     }
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<Status, FmiError> {
         let f = self.raw().enter_initialization_mode;
-        self.simple_call("fmi2EnterInitializationMode", f)
+        self.simple_call(&"fmi2EnterInitializationMode", f)
     }
 
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization_mode(&mut self) -> Result<Status, FmiError> {
         let f = self.raw().exit_initialization_mode;
-        self.simple_call("fmi2ExitInitializationMode", f)
+        self.simple_call(&"fmi2ExitInitializationMode", f)
     }
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<Status, FmiError> {
         let f = self.raw().terminate;
-        self.simple_call("fmi2Terminate", f)
+        self.simple_call(&"fmi2Terminate", f)
     }
 
     /// `fmi2Reset`.
     pub fn reset(&mut self) -> Result<Status, FmiError> {
         let f = self.raw().reset;
-        self.simple_call("fmi2Reset", f)
+        self.simple_call(&"fmi2Reset", f)
     }
 
     /// `fmi2CancelStep`.
     pub fn cancel_step(&mut self) -> Result<Status, FmiError> {
         let f = self.raw().cancel_step;
-        self.simple_call("fmi2CancelStep", f)
+        self.simple_call(&"fmi2CancelStep", f)
     }
 
     /// `fmi2DoStep` from `current_time` over `step_size`.
@@ -1036,20 +1049,22 @@ impl Instance {
         const F: &str = "fmi2DoStep";
         self.ready(F)?;
         // SAFETY: plain values on a live component.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, current_time, || unsafe {
             (self.raw().do_step)(
                 self.component,
                 current_time,
                 step_size,
                 c_bool(no_set_fmu_state_prior),
             )
-        };
-        self.traced(F, raw, || {
+        });
+        let status = self.traced(F, raw, || {
             format!(
                 "currentCommunicationPoint={current_time}, communicationStepSize={step_size}, \
                  noSetFMUStatePriorToCurrentPoint={no_set_fmu_state_prior}"
             )
-        })
+        })?;
+        self.time = current_time + step_size;
+        Ok(status)
     }
 
     /// `fmi2GetReal` of `vrs` into `values` (equal lengths).
@@ -1058,9 +1073,9 @@ impl Instance {
         self.ready(F)?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: both buffers hold `vrs.len()` elements.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
+        });
         self.traced_out(F, raw, || format!("vr={vrs:?}"), || format!("{values:?}"))
     }
 
@@ -1070,9 +1085,9 @@ impl Instance {
         self.ready(F)?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: both buffers hold `vrs.len()` elements.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().get_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
+        });
         self.traced_out(F, raw, || format!("vr={vrs:?}"), || format!("{values:?}"))
     }
 
@@ -1083,9 +1098,9 @@ impl Instance {
         self.same_len(F, vrs.len(), values.len())?;
         let mut ints = vec![FMI2_FALSE; vrs.len()];
         // SAFETY: both buffers hold `vrs.len()` elements.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().get_boolean)(self.component, vrs.as_ptr(), vrs.len(), ints.as_mut_ptr())
-        };
+        });
         let status = self.traced_out(F, raw, || format!("vr={vrs:?}"), || format!("{ints:?}"))?;
         for (v, i) in values.iter_mut().zip(&ints) {
             *v = *i != FMI2_FALSE;
@@ -1099,14 +1114,14 @@ impl Instance {
         self.ready(F)?;
         let mut pointers: Vec<Fmi2String> = vec![ptr::null(); vrs.len()];
         // SAFETY: both buffers hold `vrs.len()` elements.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().get_string)(
                 self.component,
                 vrs.as_ptr(),
                 vrs.len(),
                 pointers.as_mut_ptr(),
             )
-        };
+        });
         self.traced(F, raw, || format!("vr={vrs:?}"))?;
         pointers
             .iter()
@@ -1128,9 +1143,9 @@ impl Instance {
         self.ready(F)?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: both buffers hold `vrs.len()` elements.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
+        });
         self.traced(F, raw, || format!("vr={vrs:?}, value={values:?}"))
     }
 
@@ -1140,9 +1155,9 @@ impl Instance {
         self.ready(F)?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: both buffers hold `vrs.len()` elements.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
+        });
         self.traced(F, raw, || format!("vr={vrs:?}, value={values:?}"))
     }
 
@@ -1153,9 +1168,9 @@ impl Instance {
         self.same_len(F, vrs.len(), values.len())?;
         let ints: Vec<Fmi2Boolean> = values.iter().map(|&b| c_bool(b)).collect();
         // SAFETY: both buffers hold `vrs.len()` elements.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().set_boolean)(self.component, vrs.as_ptr(), vrs.len(), ints.as_ptr())
-        };
+        });
         self.traced(F, raw, || format!("vr={vrs:?}, value={values:?}"))
     }
 
@@ -1178,9 +1193,9 @@ impl Instance {
             .collect::<Result<Vec<_>, _>>()?;
         let pointers: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: both buffers hold `vrs.len()` elements; the strings outlive the call.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().set_string)(self.component, vrs.as_ptr(), vrs.len(), pointers.as_ptr())
-        };
+        });
         self.traced(F, raw, || {
             let v: Vec<&str> = values.iter().map(AsRef::as_ref).collect();
             format!("vr={vrs:?}, value={v:?}")
@@ -1194,7 +1209,9 @@ impl Instance {
         let mut pointer: Fmi2FmuState = ptr::null_mut();
         // SAFETY: `pointer` is a valid out-parameter holding NULL, which asks for a new
         // state.
-        let raw = unsafe { (self.raw().get_fmu_state)(self.component, &mut pointer) };
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
+            (self.raw().get_fmu_state)(self.component, &mut pointer)
+        });
         self.traced(F, raw, String::new)?;
         if pointer.is_null() {
             return Err(self.error(F, FmiErrorKind::NullPointer));
@@ -1212,7 +1229,9 @@ impl Instance {
         self.own_state(F, state)?;
         // SAFETY: the state was made by this instance and not freed (it is consumed by
         // free_fmu_state).
-        let raw = unsafe { (self.raw().set_fmu_state)(self.component, state.pointer) };
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
+            (self.raw().set_fmu_state)(self.component, state.pointer)
+        });
         self.traced(F, raw, String::new)
     }
 
@@ -1224,7 +1243,9 @@ impl Instance {
         let mut pointer = state.pointer;
         // SAFETY: the state was made by this instance and is freed exactly once (it is
         // consumed here).
-        let raw = unsafe { (self.raw().free_fmu_state)(self.component, &mut pointer) };
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
+            (self.raw().free_fmu_state)(self.component, &mut pointer)
+        });
         self.traced(F, raw, String::new)
     }
 
@@ -1234,21 +1255,26 @@ impl Instance {
         self.own_state("fmi2SerializeFMUstate", state)?;
         let mut size: usize = 0;
         // SAFETY: live component and state, valid out-parameter.
-        let raw = unsafe {
-            (self.raw().serialized_fmu_state_size)(self.component, state.pointer, &mut size)
-        };
+        let raw = os::in_call(
+            &self.name,
+            &"fmi2SerializedFMUstateSize",
+            self.time,
+            || unsafe {
+                (self.raw().serialized_fmu_state_size)(self.component, state.pointer, &mut size)
+            },
+        );
         self.check("fmi2SerializedFMUstateSize", raw)?;
         let mut bytes = vec![0u8; size];
         self.ready("fmi2SerializeFMUstate")?;
         // SAFETY: `bytes` has exactly `size` bytes, the size the FMU asked for.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &"fmi2SerializeFMUstate", self.time, || unsafe {
             (self.raw().serialize_fmu_state)(
                 self.component,
                 state.pointer,
                 bytes.as_mut_ptr().cast(),
                 size,
             )
-        };
+        });
         self.check("fmi2SerializeFMUstate", raw)?;
         Ok(bytes)
     }
@@ -1260,14 +1286,14 @@ impl Instance {
         let mut pointer: Fmi2FmuState = ptr::null_mut();
         // SAFETY: `bytes` is valid for its length; `pointer` holds NULL, which asks for a
         // new state.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().deserialize_fmu_state)(
                 self.component,
                 bytes.as_ptr().cast(),
                 bytes.len(),
                 &mut pointer,
             )
-        };
+        });
         self.traced(F, raw, || format!("size={}", bytes.len()))?;
         if pointer.is_null() {
             return Err(self.error(F, FmiErrorKind::NullPointer));
@@ -1291,7 +1317,7 @@ impl Instance {
         self.same_len(F, knowns.len(), dv_known.len())?;
         self.same_len(F, unknowns.len(), dv_unknown.len())?;
         // SAFETY: each buffer holds the number of elements passed with it.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().get_directional_derivative)(
                 self.component,
                 unknowns.as_ptr(),
@@ -1301,7 +1327,7 @@ impl Instance {
                 dv_known.as_ptr(),
                 dv_unknown.as_mut_ptr(),
             )
-        };
+        });
         self.check(F, raw)
     }
 
@@ -1317,7 +1343,7 @@ impl Instance {
         self.same_len(F, vrs.len(), orders.len())?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: all buffers hold `vrs.len()` elements.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().set_real_input_derivatives)(
                 self.component,
                 vrs.as_ptr(),
@@ -1325,7 +1351,7 @@ impl Instance {
                 orders.as_ptr(),
                 values.as_ptr(),
             )
-        };
+        });
         self.check(F, raw)
     }
 
@@ -1341,7 +1367,7 @@ impl Instance {
         self.same_len(F, vrs.len(), orders.len())?;
         self.same_len(F, vrs.len(), values.len())?;
         // SAFETY: all buffers hold `vrs.len()` elements.
-        let raw = unsafe {
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
             (self.raw().get_real_output_derivatives)(
                 self.component,
                 vrs.as_ptr(),
@@ -1349,7 +1375,7 @@ impl Instance {
                 orders.as_ptr(),
                 values.as_mut_ptr(),
             )
-        };
+        });
         self.check(F, raw)
     }
 
@@ -1359,7 +1385,9 @@ impl Instance {
         self.ready(F)?;
         let mut value: Fmi2Status = FMI2_OK;
         // SAFETY: valid out-parameter.
-        let raw = unsafe { (self.raw().get_status)(self.component, kind.as_raw(), &mut value) };
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
+            (self.raw().get_status)(self.component, kind.as_raw(), &mut value)
+        });
         self.traced(F, raw, || format!("{kind:?}"))?;
         Status::from_raw(value).ok_or_else(|| self.error(F, FmiErrorKind::UnknownStatus(value)))
     }
@@ -1370,8 +1398,9 @@ impl Instance {
         self.ready(F)?;
         let mut value: Fmi2Real = 0.0;
         // SAFETY: valid out-parameter.
-        let raw =
-            unsafe { (self.raw().get_real_status)(self.component, kind.as_raw(), &mut value) };
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
+            (self.raw().get_real_status)(self.component, kind.as_raw(), &mut value)
+        });
         self.traced_out(F, raw, || format!("{kind:?}"), || value.to_string())?;
         Ok(value)
     }
@@ -1382,8 +1411,9 @@ impl Instance {
         self.ready(F)?;
         let mut value: Fmi2Integer = 0;
         // SAFETY: valid out-parameter.
-        let raw =
-            unsafe { (self.raw().get_integer_status)(self.component, kind.as_raw(), &mut value) };
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
+            (self.raw().get_integer_status)(self.component, kind.as_raw(), &mut value)
+        });
         self.traced_out(F, raw, || format!("{kind:?}"), || value.to_string())?;
         Ok(value)
     }
@@ -1394,8 +1424,9 @@ impl Instance {
         self.ready(F)?;
         let mut value: Fmi2Boolean = FMI2_FALSE;
         // SAFETY: valid out-parameter.
-        let raw =
-            unsafe { (self.raw().get_boolean_status)(self.component, kind.as_raw(), &mut value) };
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
+            (self.raw().get_boolean_status)(self.component, kind.as_raw(), &mut value)
+        });
         self.traced_out(F, raw, || format!("{kind:?}"), || value.to_string())?;
         Ok(value != FMI2_FALSE)
     }
@@ -1406,8 +1437,9 @@ impl Instance {
         self.ready(F)?;
         let mut value: Fmi2String = ptr::null();
         // SAFETY: valid out-parameter.
-        let raw =
-            unsafe { (self.raw().get_string_status)(self.component, kind.as_raw(), &mut value) };
+        let raw = os::in_call(&self.name, &F, self.time, || unsafe {
+            (self.raw().get_string_status)(self.component, kind.as_raw(), &mut value)
+        });
         self.traced(F, raw, || format!("{kind:?}"))?;
         if value.is_null() {
             return Err(self.error(F, FmiErrorKind::NullPointer));
@@ -1423,7 +1455,9 @@ impl Drop for Instance {
         if !self.library.is_poisoned() {
             // SAFETY: the component is live and freed exactly once; the callbacks, log
             // context and strings it may reference are still alive (fields drop later).
-            unsafe { (self.library.functions.free_instance)(self.component) };
+            os::in_call(&self.name, &"fmi2FreeInstance", self.time, || unsafe {
+                (self.library.functions.free_instance)(self.component)
+            });
         }
     }
 }

@@ -12,11 +12,14 @@
 //! - [`ssp`] and [`system`] read SSP 1.0 (`.ssp`, `.ssd`, `.ssv`) into a [`System`]:
 //!   components, checked connections, typed parameter bindings;
 //! - [`master`] runs a system over fixed communication steps (Gauss–Seidel or Jacobi);
+//! - [`os`] reports an FMU's crash (signal or `exit()` inside an FMI call) and writes out
+//!   the results first ([`os::install_crash_handler`], opt-in);
 //! - [`results`] is the CSV format of the results, written as the run goes and read back;
 //! - [`sweep`] runs a system many times (grids, Monte Carlo draws) in parallel, into a
 //!   table that can be resumed after a kill and merged across shards.
 //!
-//! `unsafe` code is confined to [`fmi2`]; every block states why it is sound.
+//! `unsafe` code is confined to [`fmi2`] and [`os`] (crash handling around FMI calls, free
+//! disk space); every block states why it is sound.
 //!
 //! ```no_run
 //! # fn main() -> Result<(), cosim::Error> {
@@ -42,6 +45,8 @@ pub mod fmi2;
 pub mod fmu;
 pub mod master;
 pub mod order;
+#[allow(unsafe_code)]
+pub mod os;
 mod plan;
 pub mod results;
 pub mod ssp;

@@ -88,13 +88,15 @@
 use std::collections::HashMap;
 use std::io;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::error::Error;
 use crate::fmi2::{self, CallTrace, FmiError, Instance, LogSink, Status, StatusKind};
 pub use crate::order::dependency_levels;
 use crate::plan::{self, RecordGroup, Transfer};
-use crate::results::RowSink;
+use crate::results::{RowSink, Shortest};
 use crate::system::{Binding, System, Value, VarRef};
 
 /// How values flow at a communication point.
@@ -132,24 +134,29 @@ impl Experiment {
     /// Checks the times (finite, `step > 0`, `stop > start`) and counts the steps.
     pub fn new(start_time: f64, stop_time: f64, step_size: f64) -> Result<Experiment, Error> {
         let fail = |message: String| Err(Error::Experiment { message });
+        let (t0, t1, h) = (
+            Shortest(start_time),
+            Shortest(stop_time),
+            Shortest(step_size),
+        );
         if !start_time.is_finite() || !stop_time.is_finite() || !step_size.is_finite() {
             return fail(format!(
-                "start time {start_time}, stop time {stop_time} and step {step_size} must be \
-                 finite"
+                "start time {t0}, stop time {t1} and step {h} must be finite"
             ));
         }
         if step_size <= 0.0 {
-            return fail(format!("the step size must be positive, not {step_size}"));
+            return fail(format!("the step size must be positive, not {h}"));
         }
         if stop_time <= start_time {
             return fail(format!(
-                "the stop time ({stop_time}) must be after the start time ({start_time})"
+                "the stop time ({t1}) must be after the start time ({t0})"
             ));
         }
         let ratio = (stop_time - start_time) / step_size;
-        if ratio > MAX_STEPS {
+        if !ratio.is_finite() || ratio > MAX_STEPS {
             return fail(format!(
-                "{ratio:e} steps of {step_size} s from {start_time} to {stop_time} are too many"
+                "{} steps of {h} s from {t0} to {t1} are too many (at most {MAX_STEPS:e})",
+                Shortest(ratio)
             ));
         }
         let whole = ratio.round();
@@ -287,6 +294,8 @@ pub struct Master {
     system_file: PathBuf,
     /// Per component, the value reference of each model variable (for bindings).
     value_references: Vec<Vec<u32>>,
+    /// When set, the run stops at the next communication point ([`Master::set_stop_flag`]).
+    stop: Option<Arc<AtomicBool>>,
 }
 
 impl std::fmt::Debug for Master {
@@ -369,7 +378,16 @@ impl Master {
                         .collect()
                 })
                 .collect(),
+            stop: None,
         })
+    }
+
+    /// A cancellation handle: once `flag` is true, the run stops at the next communication
+    /// point (one relaxed load per step), terminates every instance and returns
+    /// [`Error::Stopped`], the rows up to that point handed to the sink. The flag knows
+    /// nothing of signals; a front end sets it from its SIGINT/SIGTERM handler.
+    pub fn set_stop_flag(&mut self, flag: Option<Arc<AtomicBool>>) {
+        self.stop = flag;
     }
 
     /// The recorded column names (`instance.variable`), without `time`.
@@ -472,6 +490,15 @@ impl Master {
         let n = experiment.steps();
         for k in 0..n {
             let (t, t_next) = (experiment.time(k), experiment.time(k + 1));
+            if self
+                .stop
+                .as_ref()
+                .is_some_and(|f| f.load(Ordering::Relaxed))
+            {
+                progress(k, n);
+                self.terminate_all(t)?;
+                return Err(Error::Stopped { time: t });
+            }
             if let Some(end) = self.step_all(t, t_next - t)? {
                 // The FMU that ended is in "stepFailed": its inputs may not be set, but
                 // its outputs may be read. So no exchange: the last row holds every
@@ -502,10 +529,10 @@ impl Master {
                     "instance `{}` cannot handle a variable communication step size, but \
                      {} s from {} to {} is not a whole number of {} s steps",
                     self.instances[i].name(),
-                    experiment.stop_time() - experiment.start_time(),
-                    experiment.start_time(),
-                    experiment.stop_time(),
-                    experiment.step_size()
+                    Shortest(experiment.stop_time() - experiment.start_time()),
+                    Shortest(experiment.start_time()),
+                    Shortest(experiment.stop_time()),
+                    Shortest(experiment.step_size())
                 ),
             }),
             _ => Ok(()),

@@ -14,10 +14,14 @@
 use std::fs::File;
 use std::io::{self, BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{self, Receiver, SyncSender};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
+use std::time::Duration;
 
 use crate::error::Error;
+use crate::os;
 
 /// Receives the rows of a run: `values[0]` is the time, then one value per column in the
 /// order of the column names given when the sink was made. Integer and Boolean variables
@@ -61,6 +65,19 @@ impl RowSink for NullSink {
 pub fn format_f64(x: f64, out: &mut String) {
     let mut buffer = zmij::Buffer::new();
     out.push_str(buffer.format(x));
+}
+
+/// Displays an `f64` as [`format_f64`] does (shortest round-trip digits, scientific for
+/// very large and very small magnitudes), for messages: `Shortest(1e308)` is `1e308`, where
+/// `{}` would print 309 digits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shortest(pub f64);
+
+impl std::fmt::Display for Shortest {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut buffer = zmij::Buffer::new();
+        f.write_str(buffer.format(self.0))
+    }
 }
 
 /// Results held in memory: the column names (without `time`), the time column, and the
@@ -532,10 +549,165 @@ impl<'a> Iterator for Records<'a> {
 }
 
 /// Rows per chunk handed to the writer thread: large enough that the channel is touched
-/// once every few hundred steps, small enough that little is lost if the process dies.
+/// once every few hundred steps.
 const CHUNK_ROWS: usize = 512;
 /// Chunks in flight; the hot loop blocks only if the writer falls this far behind.
 const CHUNKS_IN_FLIGHT: usize = 4;
+/// Bytes of formatted rows gathered before one `write(2)`.
+const FILE_BUFFER: usize = 1 << 16;
+/// How often an idle writer thread looks for a crash drain request.
+const DRAIN_POLL: Duration = Duration::from_millis(50);
+
+/// Rows on their way to the writer thread. The numbers are `f64` bits in atomics, so that
+/// the writer's thread may read the chunk still being filled when the thread filling it has
+/// crashed inside an FMU ([`crate::os`]), without any `unsafe`: on x86-64 and AArch64 a
+/// relaxed atomic store is a plain store.
+struct ChunkBuf {
+    values: Box<[AtomicU64]>,
+    /// The String columns' values, row by row.
+    text: Mutex<Vec<String>>,
+}
+
+impl ChunkBuf {
+    fn new(width: usize) -> Arc<ChunkBuf> {
+        Arc::new(ChunkBuf {
+            values: (0..width * CHUNK_ROWS).map(|_| AtomicU64::new(0)).collect(),
+            text: Mutex::new(Vec::new()),
+        })
+    }
+}
+
+/// What the master side and the writer thread of a [`CsvWriter`] share.
+struct Shared {
+    path: PathBuf,
+    /// The chunk being filled (replaced at each hand-over), and its complete rows.
+    current: Mutex<Option<Arc<ChunkBuf>>>,
+    current_rows: AtomicUsize,
+    /// The thread that handed over the last row ([`os::thread_tag`]).
+    owner: AtomicUsize,
+    /// Complete rows in the file, and the time of the last one (`f64` bits).
+    rows: AtomicU64,
+    last_time: AtomicU64,
+    /// The file ends in an incomplete row that could not be truncated away.
+    torn: AtomicBool,
+    drain_requested: AtomicBool,
+    drained: AtomicBool,
+    writer_alive: AtomicBool,
+}
+
+impl Shared {
+    fn summary(&self) -> String {
+        let rows = self.rows.load(Ordering::Acquire);
+        let mut text = if rows == 0 {
+            format!("{} holds only the header", self.path.display())
+        } else {
+            let mut t = String::new();
+            format_f64(
+                f64::from_bits(self.last_time.load(Ordering::Acquire)),
+                &mut t,
+            );
+            format!(
+                "the {rows} rows up to t = {t} are in {}",
+                self.path.display()
+            )
+        };
+        if self.torn.load(Ordering::Acquire) {
+            text.push_str(" (its last line is incomplete: the file could not be truncated)");
+        }
+        text
+    }
+}
+
+impl os::CrashDrain for Shared {
+    fn owner(&self) -> usize {
+        self.owner.load(Ordering::Relaxed)
+    }
+
+    fn drain(&self, wait: Duration) -> Option<String> {
+        if self.writer_alive.load(Ordering::Acquire) {
+            self.drain_requested.store(true, Ordering::Release);
+            let started = std::time::Instant::now();
+            while !self.drained.load(Ordering::Acquire)
+                && self.writer_alive.load(Ordering::Acquire)
+                && started.elapsed() < wait
+            {
+                std::thread::sleep(Duration::from_millis(1));
+            }
+        }
+        Some(self.summary())
+    }
+}
+
+/// Sets `writer_alive` to false when the writer thread ends, however it ends.
+struct AliveGuard(Arc<Shared>);
+
+impl Drop for AliveGuard {
+    fn drop(&mut self) {
+        self.0.writer_alive.store(false, Ordering::Release);
+    }
+}
+
+/// The writer thread's file: formatted rows gathered into one buffer, written with one
+/// `write_all`, the complete rows counted in [`Shared`] only once they are in the file.
+struct FileOut {
+    file: File,
+    buf: Vec<u8>,
+    /// End offset (in `buf`) and time of each row in `buf`.
+    ends: Vec<usize>,
+    times: Vec<f64>,
+    /// Bytes of the file that hold the header and complete rows.
+    durable: u64,
+    shared: Arc<Shared>,
+}
+
+impl FileOut {
+    fn push_row(&mut self, row: &str, time: f64) -> io::Result<()> {
+        self.buf.extend_from_slice(row.as_bytes());
+        self.ends.push(self.buf.len());
+        self.times.push(time);
+        if self.buf.len() >= FILE_BUFFER {
+            self.flush()
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Writes the buffer. On an error (disk full, file size limit) the rows that reached
+    /// the file whole are counted and anything after them is truncated away.
+    fn flush(&mut self) -> io::Result<()> {
+        if self.buf.is_empty() {
+            return Ok(());
+        }
+        let result = self.file.write_all(&self.buf);
+        let complete = match &result {
+            Ok(()) => self.ends.len(),
+            Err(_) => {
+                let on_disk = self.file.metadata().map_or(self.durable, |m| m.len());
+                let written = on_disk.saturating_sub(self.durable) as usize;
+                let complete = self.ends.partition_point(|&end| end <= written);
+                let keep =
+                    self.durable + complete.checked_sub(1).map_or(0, |i| self.ends[i]) as u64;
+                if on_disk != keep && self.file.set_len(keep).is_err() {
+                    self.shared.torn.store(true, Ordering::Release);
+                }
+                complete
+            }
+        };
+        if complete > 0 {
+            self.durable += self.ends[complete - 1] as u64;
+            self.shared
+                .last_time
+                .store(self.times[complete - 1].to_bits(), Ordering::Release);
+            self.shared
+                .rows
+                .fetch_add(complete as u64, Ordering::AcqRel);
+        }
+        self.buf.clear();
+        self.ends.clear();
+        self.times.clear();
+        result
+    }
+}
 
 /// Writes rows to a CSV file on a background thread, as they come.
 ///
@@ -543,20 +715,22 @@ const CHUNKS_IN_FLIGHT: usize = 4;
 /// which formats them, writes them, and sends the emptied buffer back for reuse, so the
 /// steady state allocates nothing. [`RowSink::finish`] (also after a failed run) hands over
 /// the last partial chunk, flushes the file and reports any write error.
+///
+/// Honest partial results: [`CsvWriter::summary`] counts the rows that are in the file
+/// whole. A write that fails part-way (disk full, `RLIMIT_FSIZE`) has its incomplete last
+/// row truncated away (or reported, if truncating fails). When the thread feeding the rows
+/// crashes inside an FMU and [`os::install_crash_handler`] is on, the writer's thread
+/// writes out every complete row handed over, the partial chunk included, before the
+/// process ends.
 pub struct CsvWriter {
     path: PathBuf,
     width: usize,
-    chunk: Chunk,
-    to_thread: Option<SyncSender<Chunk>>,
-    from_thread: Receiver<Chunk>,
+    chunk: Arc<ChunkBuf>,
+    rows_in_chunk: usize,
+    shared: Arc<Shared>,
+    to_thread: Option<SyncSender<(Arc<ChunkBuf>, usize)>>,
+    from_thread: Receiver<Arc<ChunkBuf>>,
     thread: Option<JoinHandle<io::Result<()>>>,
-}
-
-/// Rows on their way to the writer thread: the numbers, and the String columns' values.
-#[derive(Default)]
-struct Chunk {
-    values: Vec<f64>,
-    text: Vec<String>,
 }
 
 impl std::fmt::Debug for CsvWriter {
@@ -566,6 +740,33 @@ impl std::fmt::Debug for CsvWriter {
             .field("width", &self.width)
             .finish_non_exhaustive()
     }
+}
+
+/// Formats and writes `rows` rows of `chunk`.
+fn write_chunk(
+    out: &mut FileOut,
+    chunk: &ChunkBuf,
+    rows: usize,
+    width: usize,
+    is_text: &[bool],
+    n_text: usize,
+    row: &mut Vec<f64>,
+    text: &mut String,
+) -> io::Result<()> {
+    let strings = chunk.text.lock().unwrap_or_else(|p| p.into_inner());
+    for k in 0..rows {
+        row.clear();
+        row.extend(
+            chunk.values[k * width..(k + 1) * width]
+                .iter()
+                .map(|v| f64::from_bits(v.load(Ordering::Relaxed))),
+        );
+        text.clear();
+        let s = strings.get(k * n_text..(k + 1) * n_text).unwrap_or(&[]);
+        format_row(row[0], &row[1..], is_text, s, text);
+        out.push_row(text, row[0])?;
+    }
+    Ok(())
 }
 
 impl CsvWriter {
@@ -583,13 +784,13 @@ impl CsvWriter {
         string_columns: &[usize],
     ) -> Result<CsvWriter, Error> {
         let path = path.as_ref().to_path_buf();
-        let file = File::create(&path).map_err(|source| Error::Io {
+        let mut file = File::create(&path).map_err(|source| Error::Io {
             action: "create",
             path: path.clone(),
             source,
         })?;
-        let mut out = BufWriter::with_capacity(1 << 16, file);
-        out.write_all(header(names).as_bytes())
+        let head = header(names);
+        file.write_all(head.as_bytes())
             .map_err(|source| Error::Io {
                 action: "write",
                 path: path.clone(),
@@ -600,23 +801,84 @@ impl CsvWriter {
             .map(|j| string_columns.contains(&j))
             .collect();
         let n_text = is_text.iter().filter(|&&t| t).count();
-        let (to_thread, chunks) = mpsc::sync_channel::<Chunk>(CHUNKS_IN_FLIGHT);
-        let (give_back, from_thread) = mpsc::channel::<Chunk>();
+        let chunk = ChunkBuf::new(width);
+        let shared = Arc::new(Shared {
+            path: path.clone(),
+            current: Mutex::new(Some(Arc::clone(&chunk))),
+            current_rows: AtomicUsize::new(0),
+            owner: AtomicUsize::new(os::thread_tag()),
+            rows: AtomicU64::new(0),
+            last_time: AtomicU64::new(0),
+            torn: AtomicBool::new(false),
+            drain_requested: AtomicBool::new(false),
+            drained: AtomicBool::new(false),
+            writer_alive: AtomicBool::new(true),
+        });
+        let mut out = FileOut {
+            file,
+            buf: Vec::with_capacity(FILE_BUFFER + width * 32),
+            ends: Vec::new(),
+            times: Vec::new(),
+            durable: head.len() as u64,
+            shared: Arc::clone(&shared),
+        };
+        let (to_thread, chunks) = mpsc::sync_channel::<(Arc<ChunkBuf>, usize)>(CHUNKS_IN_FLIGHT);
+        let (give_back, from_thread) = mpsc::channel::<Arc<ChunkBuf>>();
+        let alive = AliveGuard(Arc::clone(&shared));
         let thread = std::thread::Builder::new()
             .name("cosim-csv".to_owned())
             .spawn(move || -> io::Result<()> {
+                let _alive = alive;
+                let shared = Arc::clone(&out.shared);
                 let mut text = String::with_capacity(width * 24 + 1);
-                for mut chunk in chunks {
-                    for (k, row) in chunk.values.chunks_exact(width).enumerate() {
-                        text.clear();
-                        let strings = chunk.text.get(k * n_text..(k + 1) * n_text).unwrap_or(&[]);
-                        format_row(row[0], &row[1..], &is_text, strings, &mut text);
-                        out.write_all(text.as_bytes())?;
+                let mut row = Vec::with_capacity(width);
+                loop {
+                    match chunks.recv_timeout(DRAIN_POLL) {
+                        Ok((chunk, rows)) => {
+                            write_chunk(
+                                &mut out, &chunk, rows, width, &is_text, n_text, &mut row,
+                                &mut text,
+                            )?;
+                            chunk.text.lock().unwrap_or_else(|p| p.into_inner()).clear();
+                            // The master may have finished already; a lost buffer is harmless.
+                            let _ = give_back.send(chunk);
+                        }
+                        Err(mpsc::RecvTimeoutError::Timeout) => {}
+                        Err(mpsc::RecvTimeoutError::Disconnected) => break,
                     }
-                    chunk.values.clear();
-                    chunk.text.clear();
-                    // The master may have finished already; a lost buffer is harmless.
-                    let _ = give_back.send(chunk);
+                    if shared.drain_requested.load(Ordering::Acquire) {
+                        // The thread feeding us crashed inside an FMU: write out everything
+                        // it handed over (the chunks queued, then the one it was filling),
+                        // then stop for good (the process is ending).
+                        let mut result = Ok(());
+                        while let Ok((chunk, rows)) = chunks.try_recv() {
+                            result = result.and_then(|()| {
+                                write_chunk(
+                                    &mut out, &chunk, rows, width, &is_text, n_text, &mut row,
+                                    &mut text,
+                                )
+                            });
+                        }
+                        let current = shared
+                            .current
+                            .lock()
+                            .unwrap_or_else(|p| p.into_inner())
+                            .clone();
+                        let rows = shared.current_rows.load(Ordering::Acquire);
+                        if let Some(chunk) = current {
+                            result = result.and_then(|()| {
+                                write_chunk(
+                                    &mut out, &chunk, rows, width, &is_text, n_text, &mut row,
+                                    &mut text,
+                                )
+                            });
+                        }
+                        let _ = result.and_then(|()| out.flush());
+                        shared.drained.store(true, Ordering::Release);
+                        loop {
+                            std::thread::park();
+                        }
+                    }
                 }
                 out.flush()
             })
@@ -625,13 +887,14 @@ impl CsvWriter {
                 path: path.clone(),
                 source,
             })?;
+        let drain: Arc<dyn os::CrashDrain> = shared.clone();
+        os::register_drain(Arc::downgrade(&drain));
         Ok(CsvWriter {
             path,
             width,
-            chunk: Chunk {
-                values: Vec::with_capacity(width * CHUNK_ROWS),
-                text: Vec::new(),
-            },
+            chunk,
+            rows_in_chunk: 0,
+            shared,
             to_thread: Some(to_thread),
             from_thread,
             thread: Some(thread),
@@ -643,14 +906,33 @@ impl CsvWriter {
         &self.path
     }
 
+    /// The complete rows in the file so far (all rows handed over, after
+    /// [`RowSink::finish`] succeeded; fewer after a write error).
+    pub fn rows_written(&self) -> u64 {
+        self.shared.rows.load(Ordering::Acquire)
+    }
+
+    /// What the file holds, for a message: `the N rows up to t = T are in PATH`, or
+    /// `PATH holds only the header`, with a note if its last line is incomplete.
+    pub fn summary(&self) -> String {
+        self.shared.summary()
+    }
+
     fn send_chunk(&mut self) -> io::Result<()> {
-        let next = self.from_thread.try_recv().unwrap_or_else(|_| Chunk {
-            values: Vec::with_capacity(self.width * CHUNK_ROWS),
-            text: Vec::new(),
-        });
+        let next = self
+            .from_thread
+            .try_recv()
+            .unwrap_or_else(|_| ChunkBuf::new(self.width));
         let full = std::mem::replace(&mut self.chunk, next);
+        let rows = std::mem::take(&mut self.rows_in_chunk);
+        *self
+            .shared
+            .current
+            .lock()
+            .unwrap_or_else(|p| p.into_inner()) = Some(Arc::clone(&self.chunk));
+        self.shared.current_rows.store(0, Ordering::Release);
         let sent = match &self.to_thread {
-            Some(tx) => tx.send(full).is_ok(),
+            Some(tx) => tx.send((full, rows)).is_ok(),
             None => false,
         };
         if sent {
@@ -679,9 +961,32 @@ impl RowSink for CsvWriter {
                 self.width
             )));
         }
-        self.chunk.values.extend_from_slice(values);
-        self.chunk.text.extend_from_slice(strings);
-        if self.chunk.values.len() >= self.width * CHUNK_ROWS {
+        if self.to_thread.is_none() {
+            return Err(io::Error::other(format!(
+                "the writer of {} is finished",
+                self.path.display()
+            )));
+        }
+        let start = self.rows_in_chunk * self.width;
+        for (slot, v) in self.chunk.values[start..start + self.width]
+            .iter()
+            .zip(values)
+        {
+            slot.store(v.to_bits(), Ordering::Relaxed);
+        }
+        if !strings.is_empty() {
+            self.chunk
+                .text
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .extend_from_slice(strings);
+        }
+        self.rows_in_chunk += 1;
+        self.shared.owner.store(os::thread_tag(), Ordering::Relaxed);
+        self.shared
+            .current_rows
+            .store(self.rows_in_chunk, Ordering::Release);
+        if self.rows_in_chunk == CHUNK_ROWS {
             self.send_chunk()?;
         }
         Ok(())
@@ -689,9 +994,9 @@ impl RowSink for CsvWriter {
 
     fn finish(&mut self) -> io::Result<()> {
         if let Some(tx) = self.to_thread.take() {
-            if !self.chunk.values.is_empty() {
-                let last = std::mem::take(&mut self.chunk);
-                let _ = tx.send(last);
+            if self.rows_in_chunk > 0 {
+                let rows = std::mem::take(&mut self.rows_in_chunk);
+                let _ = tx.send((Arc::clone(&self.chunk), rows));
             }
             drop(tx);
         }

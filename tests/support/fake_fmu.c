@@ -13,6 +13,12 @@
  * (parameter), Boolean vr 0 `flag`, String vr 0 `label` (parameter), String vr 1 `note`
  * (output: `step n, "x" = x`, with a comma and quotes for the CSV's quoting).
  *
+ * Real vr 4 `crash_time`, Integer vr 2 `crash_mode` (parameters): the first fmi2DoStep from
+ * t >= crash_time crashes the process as crash_mode says: 1 a segmentation fault (a write
+ * through a NULL pointer), 2 abort(), 3 exit(0), 4 exit(3); 0 (default) never. Real vr 5
+ * `step_sleep` (parameter, s): each step sleeps this long, to make a run long enough to be
+ * interrupted. With loggingOn, fmi2Terminate logs `fmi2Terminate at t=...`.
+ *
  * The step that reaches `end_time` ends the simulation the way `end_mode` says:
  * 0: the FMU ends it itself, as the Reference FMU Stair does: it integrates up to
  *    end_time, returns fmi2Discard, and fmi2GetBooleanStatus(fmi2Terminated) is true,
@@ -24,6 +30,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 typedef void *fmi2Component;
 typedef void *fmi2ComponentEnvironment;
@@ -59,8 +66,8 @@ typedef struct {
 enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED };
 
 typedef struct {
-    double x, k, fatal_trigger, time, end_time;
-    int n, flag, end_mode, ended, pending;
+    double x, k, fatal_trigger, time, end_time, crash_time, step_sleep;
+    int n, flag, end_mode, ended, pending, crash_mode;
     char label[64];
     char note[96];
 } Values;
@@ -69,7 +76,11 @@ static void set_defaults(Values *v) {
     memset(v, 0, sizeof *v);
     v->k = 1.0;
     v->end_time = 1e300;
+    v->crash_time = 1e300;
 }
+
+/* Read through a volatile pointer, so the compiler cannot see that it is NULL. */
+static int *volatile nowhere = NULL;
 
 static void write_note(Values *v) {
     snprintf(v->note, sizeof v->note, "step %d, \"x\" = %.17g", v->n, v->x);
@@ -232,6 +243,7 @@ EXPORT fmi2Status fmi2Terminate(fmi2Component c) {
     if (!m) return fmi2Error;
     if (m->state != STEPPING) return refuse(m, "fmi2Terminate", "wrong state");
     m->state = TERMINATED;
+    if (m->logging_on) LOG(m, fmi2OK, "logAll", "fmi2Terminate at t=%.17g", m->v.time);
     return fmi2OK;
 }
 
@@ -253,6 +265,8 @@ static double *real_ref(Model *m, fmi2ValueReference vr) {
     case 1: return &m->v.k;
     case 2: return &m->v.fatal_trigger;
     case 3: return &m->v.end_time;
+    case 4: return &m->v.crash_time;
+    case 5: return &m->v.step_sleep;
     default: return NULL;
     }
 }
@@ -300,8 +314,8 @@ EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[],
     size_t i;
     CHECK_ARRAYS("fmi2GetInteger")
     for (i = 0; i < nvr; i++) {
-        if (vr[i] > 1) return refuse(m, "fmi2GetInteger", "unknown value reference");
-        value[i] = vr[i] == 0 ? m->v.n : m->v.end_mode;
+        if (vr[i] > 2) return refuse(m, "fmi2GetInteger", "unknown value reference");
+        value[i] = vr[i] == 0 ? m->v.n : vr[i] == 1 ? m->v.end_mode : m->v.crash_mode;
     }
     return fmi2OK;
 }
@@ -312,10 +326,13 @@ EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[],
     size_t i;
     CHECK_ARRAYS("fmi2SetInteger")
     for (i = 0; i < nvr; i++) {
-        if (vr[i] != 1) return refuse(m, "fmi2SetInteger", "n is an output");
+        if (vr[i] != 1 && vr[i] != 2) return refuse(m, "fmi2SetInteger", "n is an output");
         if (m->state != INSTANTIATED && m->state != INITIALIZATION)
-            return refuse(m, "fmi2SetInteger", "end_mode is fixed");
-        m->v.end_mode = value[i];
+            return refuse(m, "fmi2SetInteger", "end_mode and crash_mode are fixed");
+        if (vr[i] == 1)
+            m->v.end_mode = value[i];
+        else
+            m->v.crash_mode = value[i];
     }
     return fmi2OK;
 }
@@ -473,6 +490,21 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
     if (!(h > 0)) {
         LOG(m, fmi2Error, "logStatusError", "invalid step size %g", h);
         return fmi2Error;
+    }
+    if (m->v.crash_mode != 0 && t >= m->v.crash_time) {
+        switch (m->v.crash_mode) {
+        case 1: *nowhere = 1; break;
+        case 2: abort();
+        case 3: exit(0);
+        case 4: exit(3);
+        default: break;
+        }
+    }
+    if (m->v.step_sleep > 0) {
+        struct timespec ts;
+        ts.tv_sec = (time_t)m->v.step_sleep;
+        ts.tv_nsec = (long)((m->v.step_sleep - (double)ts.tv_sec) * 1e9);
+        nanosleep(&ts, NULL);
     }
     if (m->v.ended) {
         LOG(m, fmi2Error, "logStatusError", "fmi2DoStep after the simulation ended at t=%g",

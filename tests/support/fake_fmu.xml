@@ -36,6 +36,18 @@
     <ScalarVariable name="note" valueReference="1" causality="output" variability="discrete" initial="calculated">
       <String/>
     </ScalarVariable>
+    <ScalarVariable name="crash_time" valueReference="4" causality="parameter" variability="fixed"
+        description="The first fmi2DoStep from t &gt;= crash_time crashes as crash_mode says">
+      <Real start="1e300"/>
+    </ScalarVariable>
+    <ScalarVariable name="crash_mode" valueReference="2" causality="parameter" variability="fixed"
+        description="0: never, 1: segmentation fault, 2: abort(), 3: exit(0), 4: exit(3)">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="step_sleep" valueReference="5" causality="parameter" variability="fixed"
+        description="Seconds each step sleeps (to make a run long)">
+      <Real start="0"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
