@@ -27,8 +27,6 @@
 //! left alone. A crash on a thread of the FMU's own is therefore not reported as an FMU
 //! crash.
 
-#![allow(unsafe_code)]
-
 use std::ffi::c_int;
 use std::path::PathBuf;
 use std::ptr;

@@ -742,31 +742,42 @@ impl std::fmt::Debug for CsvWriter {
     }
 }
 
-/// Formats and writes `rows` rows of `chunk`.
-fn write_chunk(
-    out: &mut FileOut,
-    chunk: &ChunkBuf,
-    rows: usize,
+/// The writer thread's formatting: the row layout and its scratch buffers.
+struct Formatter {
     width: usize,
-    is_text: &[bool],
+    is_text: Vec<bool>,
     n_text: usize,
-    row: &mut Vec<f64>,
-    text: &mut String,
-) -> io::Result<()> {
-    let strings = chunk.text.lock().unwrap_or_else(|p| p.into_inner());
-    for k in 0..rows {
-        row.clear();
-        row.extend(
-            chunk.values[k * width..(k + 1) * width]
-                .iter()
-                .map(|v| f64::from_bits(v.load(Ordering::Relaxed))),
-        );
-        text.clear();
-        let s = strings.get(k * n_text..(k + 1) * n_text).unwrap_or(&[]);
-        format_row(row[0], &row[1..], is_text, s, text);
-        out.push_row(text, row[0])?;
+    row: Vec<f64>,
+    text: String,
+}
+
+impl Formatter {
+    /// Formats and writes the first `rows` rows of `chunk`.
+    fn write_chunk(&mut self, out: &mut FileOut, chunk: &ChunkBuf, rows: usize) -> io::Result<()> {
+        let width = self.width;
+        let strings = chunk.text.lock().unwrap_or_else(|p| p.into_inner());
+        for k in 0..rows {
+            self.row.clear();
+            self.row.extend(
+                chunk.values[k * width..(k + 1) * width]
+                    .iter()
+                    .map(|v| f64::from_bits(v.load(Ordering::Relaxed))),
+            );
+            self.text.clear();
+            let s = strings
+                .get(k * self.n_text..(k + 1) * self.n_text)
+                .unwrap_or(&[]);
+            format_row(
+                self.row[0],
+                &self.row[1..],
+                &self.is_text,
+                s,
+                &mut self.text,
+            );
+            out.push_row(&self.text, self.row[0])?;
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 impl CsvWriter {
@@ -830,15 +841,17 @@ impl CsvWriter {
             .spawn(move || -> io::Result<()> {
                 let _alive = alive;
                 let shared = Arc::clone(&out.shared);
-                let mut text = String::with_capacity(width * 24 + 1);
-                let mut row = Vec::with_capacity(width);
+                let mut fmt = Formatter {
+                    width,
+                    is_text,
+                    n_text,
+                    row: Vec::with_capacity(width),
+                    text: String::with_capacity(width * 24 + 1),
+                };
                 loop {
                     match chunks.recv_timeout(DRAIN_POLL) {
                         Ok((chunk, rows)) => {
-                            write_chunk(
-                                &mut out, &chunk, rows, width, &is_text, n_text, &mut row,
-                                &mut text,
-                            )?;
+                            fmt.write_chunk(&mut out, &chunk, rows)?;
                             chunk.text.lock().unwrap_or_else(|p| p.into_inner()).clear();
                             // The master may have finished already; a lost buffer is harmless.
                             let _ = give_back.send(chunk);
@@ -852,12 +865,7 @@ impl CsvWriter {
                         // then stop for good (the process is ending).
                         let mut result = Ok(());
                         while let Ok((chunk, rows)) = chunks.try_recv() {
-                            result = result.and_then(|()| {
-                                write_chunk(
-                                    &mut out, &chunk, rows, width, &is_text, n_text, &mut row,
-                                    &mut text,
-                                )
-                            });
+                            result = result.and_then(|()| fmt.write_chunk(&mut out, &chunk, rows));
                         }
                         let current = shared
                             .current
@@ -866,12 +874,7 @@ impl CsvWriter {
                             .clone();
                         let rows = shared.current_rows.load(Ordering::Acquire);
                         if let Some(chunk) = current {
-                            result = result.and_then(|()| {
-                                write_chunk(
-                                    &mut out, &chunk, rows, width, &is_text, n_text, &mut row,
-                                    &mut text,
-                                )
-                            });
+                            result = result.and_then(|()| fmt.write_chunk(&mut out, &chunk, rows));
                         }
                         let _ = result.and_then(|()| out.flush());
                         shared.drained.store(true, Ordering::Release);
