@@ -21,6 +21,16 @@
 //! declared size and CRC-32), else extracted again. The cache folder is mode 0700 and must
 //! belong to the user; otherwise the archive goes to a temporary folder as without a cache.
 //! Cached folders are never removed behind the user's back: [`clear_cache`] does that.
+//!
+//! # Nothing left behind
+//!
+//! Every temporary folder this module makes is named with the pid of its process: the
+//! cache's staging folders `.tmp-<pid>-*` (and `.probe-<pid>-*`, `.stale-<key>-<pid>`), and
+//! without a cache `cosim-<pid>-*` in the system's temporary folder. A normal end, an error
+//! and a signal that stops the run remove them; an FMU crash too (they are registered with
+//! [`crate::os`]'s crash path). What a SIGKILL leaves is removed by the next extraction in
+//! the same place: entries whose pid is no longer alive (or, when that cannot be told, older
+//! than ten minutes), never those of a live process.
 
 use std::collections::HashSet;
 use std::fs::{self, File, OpenOptions};
