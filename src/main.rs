@@ -374,7 +374,14 @@ fn main() -> ExitCode {
             }
             Err(message) => Err(Failure::new(Exit::Load, message)),
         },
-        Command::Sweep(args) => sweep_cmd::run(args),
+        Command::Sweep(args) => {
+            // An FMU crash ends the sweep with exit 4 and a message naming the run; the
+            // table keeps every finished run (`--resume` makes the rest).
+            if let Err(e) = cosim::os::install_crash_handler("rise-cosim") {
+                eprintln!("rise-cosim: warning: FMU crashes will not be reported: {e}");
+            }
+            sweep_cmd::run(args)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -452,3 +452,37 @@ fn huge_times_in_messages_are_printed_in_scientific_form() {
         .unwrap_or(0);
     assert!(longest_number < 20, "{e}");
 }
+
+#[test]
+fn a_crash_in_a_sweep_run_names_the_run_and_keeps_the_finished_ones() {
+    let run = Run::new();
+    let spec = run.path().join("spec.toml");
+    fs::write(
+        &spec,
+        "system = \"Fake.fmu\"\nstop_time = 1.0\nstep = 0.125\n[set]\n\"Fake.crash_mode\" = 1\n\
+         [grid]\n\"Fake.crash_time\" = [5.0, 0.5]\n",
+    )
+    .expect("spec");
+    let table = run.path().join("runs.csv");
+    let o = Command::new(env!("CARGO_BIN_EXE_rise-cosim"))
+        .args(["sweep", "spec.toml", "--jobs", "1", "--output"])
+        .arg(&table)
+        .current_dir(run.path())
+        .env("TMPDIR", run.tmp())
+        .env("COSIM_CACHE_DIR", run.cache())
+        .output()
+        .expect("run the sweep");
+    let e = cli::stderr(&o);
+    assert_eq!(cli::code(&o), 4, "{e}");
+    assert!(
+        e.contains("instance `Fake` crashed with SIGSEGV (segmentation fault) in fmi2DoStep at t = 0.5 (run 1)"),
+        "{e}"
+    );
+    let rows = fs::read_to_string(&table).expect("table");
+    assert!(
+        rows.lines()
+            .any(|l| l.starts_with("0,") && l.contains(",ok,")),
+        "{rows}"
+    );
+    run.assert_nothing_left();
+}

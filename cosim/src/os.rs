@@ -64,6 +64,14 @@ thread_local! {
     // const-initialised and without Drop: a plain TLS slot, readable from a signal handler
     // running on the same thread.
     static CURRENT: CallRecord = const { CallRecord::new() };
+    // The sweep run this thread is making (u64::MAX: none), for the crash report.
+    static RUN: AtomicU64 = const { AtomicU64::new(u64::MAX) };
+}
+
+/// Names the run the calling thread makes from now on (a sweep's run id), so that a crash
+/// report says `(run N)`; `None`: no run.
+pub fn set_run(id: Option<u64>) {
+    RUN.with(|r| r.store(id.unwrap_or(u64::MAX), Ordering::Relaxed));
 }
 
 /// Runs `call` (one FFI call into an FMU) with this thread's call record naming
@@ -273,6 +281,20 @@ impl Line {
         self.bytes[self.len..self.len + n].copy_from_slice(&s[..n]);
         self.len += n;
     }
+
+    fn push_int(&mut self, mut x: u64) {
+        let mut digits = [0u8; 20];
+        let mut i = digits.len();
+        loop {
+            i -= 1;
+            digits[i] = b'0' + (x % 10) as u8;
+            x /= 10;
+            if x == 0 {
+                break;
+            }
+        }
+        self.push(&digits[i..]);
+    }
 }
 
 fn signal_name(sig: c_int) -> &'static [u8] {
@@ -356,6 +378,12 @@ fn crash(sig: Option<c_int>) -> ! {
             line.push(b.format(t).as_bytes());
         }
     });
+    let run = RUN.with(|r| r.load(Ordering::Relaxed));
+    if run != u64::MAX {
+        line.push(b" (run ");
+        line.push_int(run);
+        line.push(b")");
+    }
     line.push(b"\n");
     write_all(2, &line.bytes[..line.len]);
 

@@ -828,6 +828,8 @@ impl<'p, 'a> Worker<'p, 'a> {
     }
 
     fn run(&mut self, id: u64) -> RunRow {
+        // A crash report (crate::os) names the run this thread is making.
+        crate::os::set_run(Some(id));
         let plan = self.plan;
         let mut bindings = std::mem::take(&mut self.bindings);
         let mut cells = std::mem::take(&mut self.cells);
