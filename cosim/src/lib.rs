@@ -14,12 +14,14 @@
 //! - [`isolate`] runs each FMU instance in a worker process of its own, so that an FMU's
 //!   crash fails only the run it is in;
 //! - [`master`] runs a system over fixed communication steps (Gauss–Seidel or Jacobi);
+//! - [`os`] reports an FMU's crash (signal or `exit()` inside an FMI call) and writes out
+//!   the results first ([`os::install_crash_handler`], opt-in);
 //! - [`results`] is the CSV format of the results, written as the run goes and read back;
 //! - [`sweep`] runs a system many times (grids, Monte Carlo draws) in parallel, into a
 //!   table that can be resumed after a kill and merged across shards.
 //!
-//! `unsafe` code is confined to [`fmi2`] (and one `prctl` in `isolate`'s OS module);
-//! every block states why it is sound.
+//! `unsafe` code is confined to [`fmi2`] and [`os`] (crash handling around FMI calls, free
+//! disk space, the worker's parent-death signal); every block states why it is sound.
 //!
 //! ```no_run
 //! # fn main() -> Result<(), cosim::Error> {
@@ -46,6 +48,8 @@ pub mod fmu;
 pub mod isolate;
 pub mod master;
 pub mod order;
+#[allow(unsafe_code)]
+pub mod os;
 mod plan;
 pub mod results;
 pub mod ssp;

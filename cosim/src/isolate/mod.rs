@@ -47,7 +47,6 @@
 //! FMU states (`fmi2GetFMUstate`…) are not served: the master does not use them. Each
 //! worker has its own copy of the library, so an `fmi2Fatal` poisons that instance only.
 
-mod os;
 mod proxy;
 mod server;
 pub(crate) mod wire;
@@ -89,7 +88,7 @@ impl WorkerCommand {
 /// closed the connection, 1 if the connection broke or carried something else (printed on
 /// standard error). Call it before anything else in the worker process, and exit with it.
 pub fn worker_main() -> i32 {
-    os::die_with_parent();
+    crate::os::die_with_parent();
     server::serve()
 }
 
