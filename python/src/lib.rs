@@ -252,6 +252,7 @@ fn simulate_into(
         call_trace: None,
         fmu_logging: false,
         log_sink: warning_sink(warnings.clone()),
+        ..Options::default()
     };
     let master = Master::new(&system, &columns, &options).map_err(engine)?;
     if let Some(cycle) = master.algebraic_loop()
