@@ -73,7 +73,10 @@ struct Setup {
 }
 
 fn setup(text: &str, file: &Path, system_override: Option<&Path>) -> Result<Setup, SetupError> {
-    let mut spec = Spec::parse(text, file).map_err(SetupError::Engine)?;
+    // The same spec file as the CLI's `sweep`: its `[tune]` table (rise-cosim tune's) is
+    // accepted and ignored here too.
+    let mut spec = Spec::parse_with_extensions(text, file, &[rise_cosim::tune_opt::SPEC_SECTION])
+        .map_err(SetupError::Engine)?;
     if let Some(path) = system_override {
         spec.system = path.to_path_buf();
     }

@@ -105,6 +105,20 @@ def test_shards_are_the_clis_and_concatenate_to_the_sweep(cli, spec, local):
     assert_frames_identical(merged, local)
 
 
+def test_a_spec_with_the_tuners_table_is_swept_as_by_the_cli(cli, spec, local):
+    """`rise-cosim tune`'s `[tune]` table (examples/tune-*.toml) is ignored by both sweeps,
+    so one spec file serves the tuner, the CLI's sweep and rise_fmu.sweep."""
+    tuned = spec.parent / "with-tune.toml"
+    tuned.write_text(
+        spec.read_text() + "\n[tune]\nbudget = 12\n\n[tune.bounds]\nalpha = [1, 50]\n"
+    )
+    out = spec.parent / "with-tune.csv"
+    run_cli(cli, "sweep", tuned, "-o", out, "--jobs", "2", "-q")
+    df = rise_fmu.sweep(tuned, jobs=2)
+    assert_frame_is_cli_table(df, out)
+    assert_frames_identical(df, local)
+
+
 @pytest.mark.parametrize("chunk_size", [None, 3])
 def test_dask_sweep_equals_the_local_one(dask_client, spec, local, cli_table, chunk_size):
     df = rise_fmu.sweep(spec, client=dask_client, chunk_size=chunk_size)
