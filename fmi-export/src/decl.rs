@@ -15,7 +15,7 @@
 //!   cross-checks ([`crate::Model::validate`]).
 //!
 //! [`model_vars!`](crate::model_vars) assembles a model's groups, in order, into its table
-//! and its `vars()` (all value references), built once per process. Internal state that is
+//! and its `vars()` (all value references), built once per load of the binary. Internal state that is
 //! not a variable (an integrator, a discrete controller's memory) is declared with
 //! [`state!`](crate::state), which gives it [`State`]: FMU-state save/restore without
 //! hand-counted offsets.
@@ -438,7 +438,7 @@ macro_rules! __start_or_default {
 }
 
 /// Assemble a model's variable groups, in order, into its table and value references, built
-/// once per process (`OnceLock`).
+/// once per load of the binary ([`crate::unload::Table`]: freed when the binary is unloaded).
 ///
 /// ```ignore
 /// fmi_export::model_vars! {
@@ -470,8 +470,9 @@ macro_rules! model_vars {
         }
 
         fn __model_description() -> &'static ($crate::ModelInfo, $vars) {
-            static D: ::std::sync::OnceLock<($crate::ModelInfo, $vars)> =
-                ::std::sync::OnceLock::new();
+            // Freed when the binary is unloaded ($crate::unload), never while in use.
+            static D: $crate::unload::Table<($crate::ModelInfo, $vars)> =
+                $crate::unload::Table::new();
             D.get_or_init(|| {
                 let mut t = $crate::TableBuilder::new();
                 let vars = $vars {

@@ -7,6 +7,7 @@
 use crate::instance::{Instance, LogSink, MachineState, Status, mask};
 use crate::model::Model;
 use crate::snapshot::{Snapshot, model_tag};
+use crate::unload::LiveInstance;
 use std::ffi::{CStr, CString, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -64,6 +65,9 @@ impl LogSink for CLogger {
 struct Handle<M: Model> {
     tag: u64,
     instance: Instance<M>,
+    /// Declared last, so dropped after the instance: the count that keeps the model's
+    /// tables alive ([`crate::unload`]) falls only once nothing of the instance remains.
+    _live: LiveInstance,
 }
 
 fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
@@ -184,7 +188,17 @@ pub unsafe fn instantiate<M: Model>(
         logger,
         environment: functions.component_environment,
     };
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    // Counted from here, before the model's tables are first read (see crate::unload).
+    let Some(live) = LiveInstance::new() else {
+        sink.log(
+            "?",
+            Status::Error,
+            "logStatusError",
+            "fmi2Instantiate: this FMU's library is being unloaded",
+        );
+        return std::ptr::null_mut();
+    };
+    let result = catch_unwind(AssertUnwindSafe(move || {
         // SAFETY: the strings are null or NUL-terminated (FMI contract).
         let (name, guid) = unsafe { (string(instance_name), string(guid)) };
         let name = match name {
@@ -225,6 +239,7 @@ pub unsafe fn instantiate<M: Model>(
         Some(Box::new(Handle {
             tag: model_tag::<M>(),
             instance,
+            _live: live,
         }))
     }));
     match result {

@@ -18,7 +18,9 @@
 //! - [`ffi`]: the C ABI, where every entry point checks its pointers and
 //!   catches panics, so nothing unwinds into the master;
 //! - [`conformance`]: the layer's contract checked in process for any model, run by every
-//!   model crate's tests.
+//!   model crate's tests;
+//! - [`unload`]: the tables built at first use are freed when the binary is unloaded, so a
+//!   host that loads and unloads the FMU in a loop loses no memory.
 //!
 //! There is no global mutable state: every instance owns all it uses, so any
 //! number of instances run in one process, on several threads.
@@ -34,6 +36,7 @@ pub mod ode;
 pub mod resources;
 pub mod snapshot;
 pub mod table;
+pub mod unload;
 
 pub use continuous::{Continuous, ContinuousModel};
 pub use decl::{Check, State, VarGroup};

@@ -96,7 +96,8 @@ impl Default for Experiment {
 /// [`state!`](crate::state)): it is saved in FMU states and restored generically.
 pub trait Model: Clone + Send + State + 'static {
     /// The variable table and everything else modelDescription.xml says.
-    /// Built once (e.g. in a `OnceLock`); immutable afterwards.
+    /// Built once per load of the binary (by [`crate::model_vars!`], freed at unload:
+    /// [`crate::unload`]); immutable meanwhile.
     fn info() -> &'static ModelInfo;
 
     /// A fresh model with its internal state at rest.
