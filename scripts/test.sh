@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every test of rise-fmu: the README's test command, and what CI runs (.ci/run).
-# Installs what it needs itself (the Python venv, xmllint, and for the win64 FMU binaries the
+# Installs what it needs itself (the Python venv, xmllint, valgrind, and for the win64 FMU binaries the
 # Rust target x86_64-pc-windows-gnu, mingw-w64 and wine), then, failing fast:
 #   cargo fmt --check, cargo clippy -D warnings (also for the win64 target, FMU crates),
 #   cargo test, scripts/build-fmus.sh, the release rise-cosim binary, pytest (exit code 5, no
@@ -27,6 +27,17 @@ if ! command -v xmllint >/dev/null 2>&1; then
         || fail "apt-get could not install libxml2-utils (xmllint)"
 fi
 xmllint --version 2>&1 | sed -n 1p
+
+step "valgrind (tests/python/test_valgrind.py: 0 bytes definitely lost in a CLI run)"
+if ! command -v valgrind >/dev/null 2>&1; then
+    if [[ "$(id -u)" -ne 0 ]]; then
+        fail "valgrind is missing; install it with: sudo apt-get install -y valgrind"
+    fi
+    export DEBIAN_FRONTEND=noninteractive
+    { apt-get update -qq && apt-get install -y -qq --no-install-recommends valgrind >/dev/null; } \
+        || fail "apt-get could not install valgrind"
+fi
+valgrind --version
 
 step "win64 tools: the cross platforms of fmu-pack's PLATFORMS (rustup target, mingw-w64) and wine"
 # build-fmus.sh --tools installs a missing Rust target or linker (rustup, apt) and prints the
