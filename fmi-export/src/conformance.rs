@@ -11,7 +11,10 @@
 //! - every declared [`Check`](crate::Check): a NaN in that variable is refused at
 //!   fmi2ExitInitializationMode with a message that names it;
 //! - stepping with the default experiment's step: fmi2GetFMUstate / fmi2SetFMUstate and the
-//!   serialised form both continue bit for bit, and a truncated blob is refused.
+//!   serialised form both continue bit for bit, and a truncated blob is refused;
+//! - a restored state is validated like parameters at initialisation: a NaN in any checked
+//!   variable, or a tolerance of 0, is refused by name by fmi2SetFMUstate and
+//!   fmi2DeSerializeFMUstate, and the instance is unchanged and steps on.
 
 use crate::decl::Check;
 use crate::instance::{Instance, LogSink, MachineState, Status};
@@ -233,7 +236,7 @@ pub fn check<M: Model>() -> Result<(), String> {
 
     // Stepping and FMU states.
     let h = info.default_experiment.map_or(1e-3, |(_, _, _, step)| step);
-    let (mut i, _) = instance::<M>();
+    let (mut i, log) = instance::<M>();
     i.setup_experiment(None, 0.0, None);
     i.enter_initialization_mode();
     expect(
@@ -257,5 +260,75 @@ pub fn check<M: Model>() -> Result<(), String> {
     if Snapshot::<M>::deserialize(&bytes[..bytes.len() - 8]).is_ok() {
         return Err("a truncated serialised FMU state was accepted".into());
     }
+    restored_states_are_validated(&mut i, &log, &snap)
+}
+
+/// fmi2SetFMUstate and fmi2DeSerializeFMUstate refuse a state that fmi2ExitInitializationMode
+/// would refuse: for every declared check, a NaN in that variable of a state saved after
+/// initialisation is refused by name, in memory and serialised, and the instance is unchanged
+/// and steps on; likewise a tolerance of 0 in the state's experiment.
+fn restored_states_are_validated<M: Model>(
+    i: &mut Instance<M>,
+    log: &Log,
+    snap: &Snapshot<M>,
+) -> Result<(), String> {
+    let info = M::info();
+    if snap.state != MachineState::StepComplete {
+        return Err(format!("a state saved after steps is in {:?}", snap.state));
+    }
+    let before = i.snapshot().serialize();
+    let unchanged = |i: &Instance<M>, what: &str| -> Result<(), String> {
+        if i.snapshot().serialize() == before {
+            Ok(())
+        } else {
+            Err(format!("a refused {what} changed the instance"))
+        }
+    };
+    let mut bad = Vec::new();
+    for (vr, v) in info.variables.iter().enumerate() {
+        if v.check != Check::None && v.ty == VarType::Real {
+            let mut s = snap.clone();
+            s.values.set(vr, f64::NAN);
+            bad.push((v.name.clone(), s));
+        }
+    }
+    let mut s = snap.clone();
+    s.experiment.tolerance = Some(0.0);
+    bad.push(("tolerance".to_string(), s));
+    for (name, s) in &bad {
+        let status = i.restore(s);
+        expect(
+            &format!("fmi2SetFMUstate of a state with {name} = NaN or 0"),
+            status,
+            Status::Error,
+        )?;
+        let last = log.last();
+        if !last.contains(name.as_str()) {
+            return Err(format!(
+                "fmi2SetFMUstate's refusal of {name} does not name it: {last}"
+            ));
+        }
+        unchanged(i, "fmi2SetFMUstate")?;
+        match Snapshot::<M>::deserialize(&s.serialize()) {
+            Ok(_) => {
+                return Err(format!(
+                    "fmi2DeSerializeFMUstate accepted a state with {name} = NaN or 0"
+                ));
+            }
+            Err(reason) if !reason.contains(name.as_str()) => {
+                return Err(format!(
+                    "fmi2DeSerializeFMUstate's refusal of {name} does not name it: {reason}"
+                ));
+            }
+            Err(_) => {}
+        }
+    }
+    let h = info.default_experiment.map_or(1e-3, |(_, _, _, step)| step);
+    let t = i.time();
+    expect(
+        "fmi2DoStep after refused states",
+        i.do_step(t, h),
+        Status::Ok,
+    )?;
     Ok(())
 }

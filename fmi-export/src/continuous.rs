@@ -9,7 +9,7 @@
 //! (a disturbance in continuous time). The step-size suggestion is carried from one step to
 //! the next and is part of the FMU state, so get/set state continues bit for bit.
 
-use crate::decl::State;
+use crate::decl::{Num, State};
 use crate::model::{Experiment, Model, Values};
 use crate::ode::{self, OdeStats, Tolerance};
 use crate::table::ModelInfo;
@@ -138,6 +138,31 @@ impl<M: ContinuousModel<N>, const N: usize> Model for Continuous<M, N> {
 
     fn warnings(&self, values: &Values) -> Vec<String> {
         self.model.warnings(values)
+    }
+
+    /// A restored state must be one the integrator can continue from: a finite `x`, a finite
+    /// non-negative step-size suggestion and a positive finite tolerance.
+    fn validate_state(&self) -> Result<(), String> {
+        if let Some(i) = self.x.iter().position(|x| !x.is_finite()) {
+            return Err(format!(
+                "the continuous state x[{}] = {} is not finite",
+                i + 1,
+                Num(self.x[i])
+            ));
+        }
+        if !(self.h_guess.is_finite() && self.h_guess >= 0.0) {
+            return Err(format!(
+                "the integrator's step-size suggestion {} must be finite and non-negative",
+                Num(self.h_guess)
+            ));
+        }
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return Err(format!(
+                "the integrator's tolerance {} must be positive and finite",
+                Num(self.tolerance)
+            ));
+        }
+        Ok(())
     }
 
     fn restored(&mut self, values: &Values) {

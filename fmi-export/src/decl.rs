@@ -23,9 +23,28 @@
 use crate::model::Values;
 use crate::table::{Causality, TableBuilder, VarDef, VarType};
 
+/// A number as messages write it: its shortest round-trip form, in exponent notation
+/// (`{:e}`) when plain decimals would be long (below 1e-4 or from 1e6 on), so `1e308` or
+/// `5e-324` never become hundreds of digits. `NaN`, `inf` and `-inf` as Rust writes them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        let a = x.abs();
+        if x == 0.0 || !x.is_finite() || (1e-4..1e6).contains(&a) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
 /// What the layer checks of one parameter or input before the model uses it, at
-/// fmi2ExitInitializationMode and before a value set between steps is accepted. The refusal
-/// names the variable as modelDescription.xml does.
+/// fmi2ExitInitializationMode, before a value set between steps is accepted, and in an FMU
+/// state that fmi2SetFMUstate or fmi2DeSerializeFMUstate restores past initialisation. The
+/// refusal names the variable as modelDescription.xml does.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Check {
     /// Anything, NaN included (the model checks it itself, if at all).
@@ -38,6 +57,11 @@ pub enum Check {
     NonNegative,
     /// Finite and strictly between the two bounds.
     Open(f64, f64),
+    /// Finite and within the two bounds, both included: a physical magnitude whose meaningful
+    /// values stay far from the double's subnormals and overflow.
+    Range(f64, f64),
+    /// Exactly 0, or within the two bounds (both included): a magnitude that may be absent.
+    ZeroOrRange(f64, f64),
 }
 
 impl Check {
@@ -56,14 +80,39 @@ impl Check {
             ),
             Check::Open(lo, hi) => (
                 v.is_finite() && v > lo && v < hi,
-                format!("must be in ({lo}, {hi})"),
+                within(v, lo, lo < 0.0, format!("in ({}, {})", Num(lo), Num(hi))),
+            ),
+            Check::Range(lo, hi) => (
+                v.is_finite() && v >= lo && v <= hi,
+                within(v, lo, lo <= 0.0, format!("in [{}, {}]", Num(lo), Num(hi))),
+            ),
+            Check::ZeroOrRange(lo, hi) => (
+                v == 0.0 || (v.is_finite() && v >= lo && v <= hi),
+                within(v, lo, true, format!("0 or in [{}, {}]", Num(lo), Num(hi))),
             ),
         };
         if ok {
             Ok(())
         } else {
-            Err(format!("{name} = {v} {what}"))
+            Err(format!("{name} = {} {what}", Num(v)))
         }
+    }
+}
+
+/// What a bounded check says of `v`: first what is wrong in words (not finite, the wrong
+/// sign for a magnitude whose lower bound is `lo` ≥ 0), then the accepted values.
+fn within(v: f64, lo: f64, zero_allowed: bool, accepted: String) -> String {
+    if !v.is_finite() {
+        format!("must be finite and {accepted}")
+    } else if lo >= 0.0 && (v < 0.0 || (v == 0.0 && !zero_allowed)) {
+        let sign = if zero_allowed {
+            "non-negative"
+        } else {
+            "positive"
+        };
+        format!("must be {sign} and {accepted}")
+    } else {
+        format!("must be {accepted}")
     }
 }
 
@@ -493,4 +542,85 @@ macro_rules! model_vars {
             &__model_description().0
         }
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        for (x, text) in [
+            (0.0, "0"),
+            (-1.0, "-1"),
+            (0.1, "0.1"),
+            (120.0, "120"),
+            (1e308, "1e308"),
+            (-1e308, "-1e308"),
+            (1e-308, "1e-308"),
+            (5e-324, "5e-324"),
+            (1.5e-7, "1.5e-7"),
+            (1e6, "1e6"),
+            (999999.5, "999999.5"),
+            (123456789.25, "1.2345678925e8"),
+            (f64::NAN, "NaN"),
+            (f64::INFINITY, "inf"),
+            (f64::NEG_INFINITY, "-inf"),
+        ] {
+            assert_eq!(Num(x).to_string(), text, "{x:?}");
+            if !x.is_nan() {
+                let back: f64 = text.parse().expect("a number");
+                assert_eq!(back.to_bits(), x.to_bits(), "round trip of {x:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn bounded_checks_say_what_is_wrong_in_short_numbers() {
+        let range = Check::Range(1e-6, 1e6);
+        assert!(range.check("m[1]", 0.1).is_ok());
+        assert!(range.check("m[1]", 1e6).is_ok());
+        for (v, text) in [
+            (-1.0, "m[1] = -1 must be positive and in [1e-6, 1e6]"),
+            (0.0, "m[1] = 0 must be positive and in [1e-6, 1e6]"),
+            (1e-308, "m[1] = 1e-308 must be in [1e-6, 1e6]"),
+            (5e-324, "m[1] = 5e-324 must be in [1e-6, 1e6]"),
+            (1e308, "m[1] = 1e308 must be in [1e-6, 1e6]"),
+            (f64::NAN, "m[1] = NaN must be finite and in [1e-6, 1e6]"),
+        ] {
+            assert_eq!(range.check("m[1]", v).unwrap_err(), text);
+        }
+        let zero_or = Check::ZeroOrRange(1e-6, 1e6);
+        assert!(zero_or.check("m0[1]", 0.0).is_ok());
+        assert_eq!(
+            zero_or.check("m0[1]", 1e-310).unwrap_err(),
+            "m0[1] = 1e-310 must be 0 or in [1e-6, 1e6]"
+        );
+        assert_eq!(
+            zero_or.check("m0[1]", -2.0).unwrap_err(),
+            "m0[1] = -2 must be non-negative and 0 or in [1e-6, 1e6]"
+        );
+        let gain = Check::Range(0.0, 1e100);
+        assert!(gain.check("K_rho[2]", 0.0).is_ok());
+        assert_eq!(
+            gain.check("K_rho[2]", f64::INFINITY).unwrap_err(),
+            "K_rho[2] = inf must be finite and in [0, 1e100]"
+        );
+        assert_eq!(
+            gain.check("K_rho[2]", -1e-300).unwrap_err(),
+            "K_rho[2] = -1e-300 must be non-negative and in [0, 1e100]"
+        );
+        assert_eq!(
+            Check::Open(0.0, 1e100).check("alpha", 0.0).unwrap_err(),
+            "alpha = 0 must be positive and in (0, 1e100)"
+        );
+        assert_eq!(
+            Check::Positive.check("k", 1e308).map_err(|e| e.len() < 40),
+            Ok(())
+        );
+        assert_eq!(
+            Check::Finite.check("x0", f64::NAN).unwrap_err(),
+            "x0 = NaN is not finite"
+        );
+    }
 }

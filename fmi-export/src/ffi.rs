@@ -607,10 +607,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> 
             }
             // SAFETY: state is null or one of our snapshots (FMI contract).
             match snapshot_ref::<M>(state) {
-                Some(s) => {
-                    inst.restore(s);
-                    Status::Ok
-                }
+                Some(s) => inst.restore(s),
                 None => inst.error("fmi2SetFMUstate: FMUstate is NULL or not a state of this FMU"),
             }
         })

@@ -2,6 +2,7 @@
 //! store and logging, in safe Rust. The C ABI in [`crate::ffi`] only converts
 //! pointers into slices and calls these methods.
 
+use crate::decl::Num;
 use crate::model::{Experiment, Model, Values};
 use crate::resources::resource_path;
 use crate::snapshot::Snapshot;
@@ -288,21 +289,25 @@ impl<M: Model> Instance<M> {
         }
         if !start_time.is_finite() {
             return self.error(&format!(
-                "fmi2SetupExperiment: startTime = {start_time} is not finite"
+                "fmi2SetupExperiment: startTime = {} is not finite",
+                Num(start_time)
             ));
         }
         if let Some(tol) = tolerance
             && !(tol.is_finite() && tol > 0.0)
         {
             return self.error(&format!(
-                "fmi2SetupExperiment: tolerance = {tol} must be positive"
+                "fmi2SetupExperiment: tolerance = {} must be positive",
+                Num(tol)
             ));
         }
         if let Some(stop) = stop_time
             && !(stop.is_finite() && stop >= start_time)
         {
             return self.error(&format!(
-                "fmi2SetupExperiment: stopTime = {stop} must be finite and not before startTime = {start_time}"
+                "fmi2SetupExperiment: stopTime = {} must be finite and not before startTime = {}",
+                Num(stop),
+                Num(start_time)
             ));
         }
         self.experiment = Experiment {
@@ -347,7 +352,7 @@ impl<M: Model> Instance<M> {
         self.log(
             Status::Ok,
             "logEvents",
-            &format!("initialised at t = {}", self.time),
+            &format!("initialised at t = {}", Num(self.time)),
         );
         // fmi2OK even with warnings: they are in the log at status fmi2Warning. Several
         // importers (OMSimulator) treat any other status from this call as a failure, and
@@ -563,7 +568,11 @@ impl<M: Model> Instance<M> {
                 }
             }
             if phase == SetPhase::Step && !value.is_finite() {
-                return self.error(&format!("{function}: {} = {value} is not finite", var.name));
+                return self.error(&format!(
+                    "{function}: {} = {} is not finite",
+                    var.name,
+                    Num(value)
+                ));
             }
         }
         // A tunable parameter between steps must pass the model's checks as a whole.
@@ -593,7 +602,8 @@ impl<M: Model> Instance<M> {
         }
         if !(h.is_finite() && h > 0.0) {
             return self.error(&format!(
-                "fmi2DoStep: communicationStepSize = {h} must be positive and finite"
+                "fmi2DoStep: communicationStepSize = {} must be positive and finite",
+                Num(h)
             ));
         }
         // Masters accumulate time in different ways; accept rounding-level
@@ -601,8 +611,9 @@ impl<M: Model> Instance<M> {
         let slack = 1e-9 * self.time.abs().max(1.0);
         if !t.is_finite() || !self.time.is_finite() || (t - self.time).abs() > slack {
             return self.error(&format!(
-                "fmi2DoStep: currentCommunicationPoint = {t} but the FMU is at t = {}",
-                self.time
+                "fmi2DoStep: currentCommunicationPoint = {} but the FMU is at t = {}",
+                Num(t),
+                Num(self.time)
             ));
         }
         // Outputs are current when the model steps, so it may commit what it computed.
@@ -615,7 +626,11 @@ impl<M: Model> Instance<M> {
             }
             Err(reason) => {
                 self.state = MachineState::Error;
-                self.error(&format!("fmi2DoStep from t = {t} with h = {h}: {reason}"))
+                self.error(&format!(
+                    "fmi2DoStep from t = {} with h = {}: {reason}",
+                    Num(t),
+                    Num(h)
+                ))
             }
         }
     }
@@ -626,7 +641,13 @@ impl<M: Model> Instance<M> {
         Snapshot::capture(self)
     }
 
-    pub fn restore(&mut self, s: &Snapshot<M>) {
+    /// fmi2SetFMUstate: the state is checked as fmi2ExitInitializationMode checks
+    /// parameters ([`Snapshot::validate`]); a refused state changes nothing.
+    pub fn restore(&mut self, s: &Snapshot<M>) -> Status {
+        if let Err(reason) = s.validate() {
+            return self.error(&format!("fmi2SetFMUstate: the state is refused: {reason}"));
+        }
         s.apply(self);
+        Status::Ok
     }
 }

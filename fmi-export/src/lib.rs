@@ -39,7 +39,7 @@ pub mod table;
 pub mod unload;
 
 pub use continuous::{Continuous, ContinuousModel};
-pub use decl::{Check, State, VarGroup};
+pub use decl::{Check, Num, State, VarGroup};
 pub use instance::{Instance, LogSink, MachineState, Status, mask};
 pub use model::{Experiment, Model, Values};
 pub use snapshot::Snapshot;

@@ -134,6 +134,14 @@ pub trait Model: Clone + Send + State + 'static {
         Vec::new()
     }
 
+    /// Checks of the internal state ([`State`]) that an FMU state restored past
+    /// initialisation carries (fmi2SetFMUstate, fmi2DeSerializeFMUstate), after its variable
+    /// values passed [`validate`]: e.g. a continuous state must be finite. The message names
+    /// the quantity.
+    fn validate_state(&self) -> Result<(), String> {
+        Ok(())
+    }
+
     /// Called after the internal state was restored from a serialised FMU state, with the
     /// restored variable values: a model that keeps copies of parameters re-reads them here
     /// (what the values hold need not be part of its [`State`]).

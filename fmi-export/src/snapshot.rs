@@ -9,7 +9,12 @@
 //! `b"RISEFMU\0"`, u32 format version, u32 GUID length + GUID bytes,
 //! u8 machine state, f64 time, f64 start time, f64 tolerance (NaN: none),
 //! f64 stop time (NaN: none), u32 n + n × f64 values, u32 m + m × f64 model state.
+//!
+//! A state is validated when it is deserialised and again when it is set
+//! ([`Snapshot::validate`]): a blob patched to hold a negative mass, or a tolerance of 0, is
+//! refused naming the variable, exactly as fmi2ExitInitializationMode would refuse it.
 
+use crate::decl::Num;
 use crate::instance::{Instance, MachineState};
 use crate::model::{Experiment, Model, Values};
 
@@ -24,10 +29,10 @@ pub struct Snapshot<M: Model> {
     /// Identifies snapshots of this model type (from its GUID), so a pointer
     /// from another of our FMUs is refused rather than misread.
     pub(crate) tag: u64,
-    state: MachineState,
+    pub(crate) state: MachineState,
     time: f64,
-    experiment: Experiment,
-    values: Values,
+    pub(crate) experiment: Experiment,
+    pub(crate) values: Values,
     model: M,
 }
 
@@ -56,6 +61,41 @@ impl<M: Model> Snapshot<M> {
         inst.values = self.values.clone();
         inst.model = self.model.clone();
         inst.dirty = true;
+    }
+
+    /// What a restored state must satisfy, the same checks as fmi2ExitInitializationMode
+    /// (every declared [`Check`](crate::Check), then [`Model::validate`]) and
+    /// [`Model::validate_state`], for a state past initialisation; the experiment's tolerance
+    /// and stop time as fmi2SetupExperiment checks them, in every state. A state saved in
+    /// Instantiated or Initialization Mode may hold values not checked yet: they are, at
+    /// fmi2ExitInitializationMode, as in any run.
+    pub fn validate(&self) -> Result<(), String> {
+        let e = &self.experiment;
+        if let Some(tol) = e.tolerance
+            && !(tol.is_finite() && tol > 0.0)
+        {
+            return Err(format!(
+                "the experiment's tolerance = {} must be positive and finite",
+                Num(tol)
+            ));
+        }
+        if let Some(stop) = e.stop_time
+            && !(stop.is_finite() && stop >= e.start_time)
+        {
+            return Err(format!(
+                "the experiment's stopTime = {} must be finite and not before startTime = {}",
+                Num(stop),
+                Num(e.start_time)
+            ));
+        }
+        if !matches!(
+            self.state,
+            MachineState::Instantiated | MachineState::InitializationMode
+        ) {
+            crate::model::validate::<M>(&self.values)?;
+            self.model.validate_state()?;
+        }
+        Ok(())
     }
 
     pub fn serialize(&self) -> Vec<u8> {
@@ -114,7 +154,9 @@ impl<M: Model> Snapshot<M> {
         let start_time = r.f64()?;
         if !(time.is_finite() && start_time.is_finite()) {
             return Err(format!(
-                "serialised FMU state has a non-finite time (t = {time}, start = {start_time})"
+                "serialised FMU state has a non-finite time (t = {}, start = {})",
+                Num(time),
+                Num(start_time)
             ));
         }
         let some = |x: f64| (!x.is_nan()).then_some(x);
@@ -148,8 +190,7 @@ impl<M: Model> Snapshot<M> {
         }
         let mut rest = data.as_slice();
         model.load(&mut rest)?;
-        model.restored(&values);
-        Ok(Snapshot {
+        let mut snap = Snapshot {
             tag: model_tag::<M>(),
             state,
             time,
@@ -160,7 +201,11 @@ impl<M: Model> Snapshot<M> {
             },
             values,
             model,
-        })
+        };
+        snap.validate()
+            .map_err(|reason| format!("the state is refused: {reason}"))?;
+        snap.model.restored(&snap.values);
+        Ok(snap)
     }
 }
 

@@ -718,6 +718,39 @@ fn corrupted_rows() -> Vec<Row> {
             &f64::INFINITY.to_le_bytes(),
             &["non-finite time"],
         ),
+        // A state saved after initialisation is checked like parameters at
+        // fmi2ExitInitializationMode: k is declared positive.
+        patched(
+            "k = -1 in the values",
+            at.values + 4 + 8 * support::vr("k") as usize,
+            &(-1.0f64).to_le_bytes(),
+            &["the state is refused", "k = -1", "must be positive"],
+        ),
+        patched(
+            "x0 = NaN in the values",
+            at.values + 4 + 8 * support::vr("x0") as usize,
+            &f64::NAN.to_le_bytes(),
+            &["the state is refused", "x0 = NaN", "is not finite"],
+        ),
+        // The experiment as fmi2SetupExperiment checks it (NaN encodes "no tolerance").
+        patched(
+            "tolerance 0",
+            at.state + 17,
+            &0.0f64.to_le_bytes(),
+            &["the state is refused", "tolerance = 0"],
+        ),
+        patched(
+            "tolerance -1e-300",
+            at.state + 17,
+            &(-1e-300f64).to_le_bytes(),
+            &["the state is refused", "tolerance = -1e-300"],
+        ),
+        patched(
+            "stop time before the start",
+            at.state + 25,
+            &(-1.0f64).to_le_bytes(),
+            &["the state is refused", "stopTime = -1"],
+        ),
         patched(
             "one value too many",
             at.values,

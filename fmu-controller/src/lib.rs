@@ -16,7 +16,7 @@ pub mod cert_defaults;
 pub mod law;
 
 use certificate_conditions::{CertConstants, PlantConstants, Scalars, SignalNorms, Sinusoids};
-use fmi_export::{EnumDef, Experiment, Model, ModelInfo, Values, VarGroup, variables};
+use fmi_export::{Check, EnumDef, Experiment, Model, ModelInfo, Num, Values, VarGroup, variables};
 use law::{Controller, Gains, Law, Output, Reference, Sinusoid};
 
 variables! {
@@ -94,10 +94,10 @@ variables! {
 variables! {
     impl Sinusoid / SinusoidVrs {
         amp: [f64; 3] = Sinusoid::default().amp => "ref_amp" parameter {
-            tunable, unit: "rad", finite, describe: "Amplitude of the sinusoidal reference"
+            tunable, unit: "rad", check: Check::Range(-REFERENCE_MAX, REFERENCE_MAX), describe: "Amplitude of the sinusoidal reference"
         },
         omega: [f64; 3] = Sinusoid::default().omega => "ref_omega" parameter {
-            tunable, unit: "rad/s", finite,
+            tunable, unit: "rad/s", check: Check::Range(-REFERENCE_MAX, REFERENCE_MAX),
             describe: "Angular frequency of the sinusoidal reference"
         },
         phase: [f64; 3] = Sinusoid::default().phase => "ref_phase" parameter {
@@ -106,32 +106,46 @@ variables! {
     }
 }
 
+/// The largest gain (and alpha) the controller accepts: 1e100. The law multiplies at most two
+/// gains and one signal (`K1 alpha e` in u, `h K_I alpha e` in z's step, h <= 1 s), so with
+/// every gain within 1e100 and signals within 1e100 (angles, rates, errors of any physical
+/// run) no product exceeds 1e300, short of the double's overflow (1.8e308): a gain that could
+/// turn a finite error into an infinite torque is refused at initialisation, naming it,
+/// instead of the plant failing later on a non-finite input. Useful gains are below 1e4.
+pub const GAIN_MAX: f64 = 1e100;
+
+/// The reference's amplitude and frequency are bounded the same way: q_d and qdot_d =
+/// amp omega cos(...) stay within 1e100 when |amp|, |omega| <= 1e50.
+pub const REFERENCE_MAX: f64 = 1e50;
+
 variables! {
     /// alpha and the diagonal gains (tunable), as the FMU declares them; [`GainParams::gains`]
-    /// gives the certificate's [`Gains`]. Defaults: [`Gains::default`] (Fig. 4).
+    /// gives the certificate's [`Gains`]. Defaults: [`Gains::default`] (Fig. 4). Each is
+    /// refused above [`GAIN_MAX`] (alpha must lie in (0, GAIN_MAX)).
     #[derive(Clone, Debug, PartialEq)]
     pub struct GainParams / GainVrs {
         pub alpha: f64 = Gains::default().alpha => "alpha" parameter {
-            tunable, unit: "1/s", min: 0.0, positive, describe: "Sliding-variable slope alpha > 0"
+            tunable, unit: "1/s", min: 0.0, check: Check::Open(0.0, GAIN_MAX),
+            describe: "Sliding-variable slope alpha > 0"
         },
         pub k1: [f64; 3] = Gains::default().k1 => "K1" parameter {
-            tunable, unit: "N.m.s/rad", min: 0.0, non_negative,
+            tunable, unit: "N.m.s/rad", min: 0.0, check: Check::Range(0.0, GAIN_MAX),
             describe: "Gain on s (diagonal of K1)"
         },
         pub k2: [f64; 3] = Gains::default().k2 => "K2" parameter {
-            tunable, unit: "N.m/rad", min: 0.0, non_negative,
+            tunable, unit: "N.m/rad", min: 0.0, check: Check::Range(0.0, GAIN_MAX),
             describe: "Gain on the position error (diagonal of K2)"
         },
         pub k3: [f64; 3] = Gains::default().k3 => "K3" parameter {
-            tunable, unit: "N.m/(rad.s)", min: 0.0, non_negative,
+            tunable, unit: "N.m/(rad.s)", min: 0.0, check: Check::Range(0.0, GAIN_MAX),
             describe: "Integral gain on the position error (diagonal of K3)"
         },
         pub k_i: [f64; 3] = Gains::default().k_i => "K_I" parameter {
-            tunable, unit: "N.m/rad", min: 0.0, non_negative,
+            tunable, unit: "N.m/rad", min: 0.0, check: Check::Range(0.0, GAIN_MAX),
             describe: "Integral gain on s (diagonal of K_I)"
         },
         pub k_rho: [f64; 3] = Gains::default().k_rho => "K_rho" parameter {
-            tunable, unit: "N.m/s", min: 0.0, non_negative,
+            tunable, unit: "N.m/s", min: 0.0, check: Check::Range(0.0, GAIN_MAX),
             describe: "Gain of the sign term (diagonal of K_rho; 0 gives PID)"
         },
     }
@@ -435,6 +449,25 @@ impl Model for RiseController {
         certificate_warnings(v)
     }
 
+    /// A restored controller memory must be finite (z) with a non-negative last step.
+    fn validate_state(&self) -> Result<(), String> {
+        let c = &self.controller;
+        if let Some(i) = c.z.iter().position(|z| !z.is_finite()) {
+            return Err(format!(
+                "the integrator state z[{}] = {} is not finite",
+                i + 1,
+                Num(c.z[i])
+            ));
+        }
+        if !(c.h_prev.is_finite() && c.h_prev >= 0.0) {
+            return Err(format!(
+                "the last step length h_prev = {} must be finite and non-negative",
+                Num(c.h_prev)
+            ));
+        }
+        Ok(())
+    }
+
     fn initialize(&mut self, _v: &Values, _experiment: &Experiment) {
         self.controller = Controller::default();
     }
@@ -476,6 +509,8 @@ Variable communication steps work the same way.</p>
 <h2>Reference</h2>
 <p><code>reference</code> = zero: q_d = 0; sinusoid: q_d = ref_amp sin(ref_omega t + ref_phase);
 external: q_d, qdot_d from the inputs. Defaults reproduce Fig. 4 of the paper.</p>
-<p>Gains must be finite and non-negative and alpha positive: checked at fmi2ExitInitializationMode and
-whenever a tunable gain is changed between steps (a refused value changes nothing).</p>
+<p>Gains must be finite, non-negative and at most 1e100, alpha positive and at most 1e100 (so that no
+product of two gains and a signal can overflow a double), the reference's ref_amp and ref_omega within
+&plusmn;1e50: checked at fmi2ExitInitializationMode, whenever a tunable gain is changed between steps (a refused
+value changes nothing) and in restored FMU states.</p>
 "#;

@@ -22,6 +22,24 @@
 //! Everything here is a plain function of its arguments (no state, no allocation), so the FMU
 //! layer, the tests, the benchmark and a later stability certificate all use the same model.
 
+use fmi_export::{Check, Num};
+
+/// The masses the plant accepts, kg: from a milligram to a thousand tonnes (a point mass may
+/// also be 0). Within these and [`LENGTH_RANGE`], `J_i = m_i l_i²/3 + m_i0 l_i0²` lies in
+/// about 3e-19..2e18 kg·m² and the gravity and spring terms stay normal doubles, far from the
+/// subnormals (a 1e-308 mass made `1/J` overflow) and from overflow (a 1e308 mass made `h_i`
+/// infinite): the run is refused at initialisation, naming the parameter, instead of failing
+/// later with a non-finite state.
+pub const MASS_RANGE: (f64, f64) = (1e-6, 1e6);
+/// The lengths and distances the plant accepts, m: from a micrometre to a thousand
+/// kilometres (distances from a base may also be 0).
+pub const LENGTH_RANGE: (f64, f64) = (1e-6, 1e6);
+
+const MASS: Check = Check::Range(MASS_RANGE.0, MASS_RANGE.1);
+const MASS_OR_NONE: Check = Check::ZeroOrRange(MASS_RANGE.0, MASS_RANGE.1);
+const LENGTH: Check = Check::Range(LENGTH_RANGE.0, LENGTH_RANGE.1);
+const LENGTH_OR_ZERO: Check = Check::ZeroOrRange(LENGTH_RANGE.0, LENGTH_RANGE.1);
+
 fmi_export::variables! {
     /// Physical parameters of the plant, named as in the paper and in the FMU's variable table
     /// (index `i` of an array is the FMU's `[i + 1]`); `Default` is the paper's Table I.
@@ -30,19 +48,19 @@ fmi_export::variables! {
     pub struct PlantParams / PlantParamsVrs {
         /// Pendulum (rod) masses `m[1..3]`, kg.
         pub m: [f64; 3] = [0.1, 0.2, 0.3] => "m" parameter {
-            unit: "kg", positive, describe: "Mass of the pendulum rod (Table I)"
+            unit: "kg", check: MASS, describe: "Mass of the pendulum rod (Table I)"
         },
         /// Point masses `m0[1..3]` (the paper's `m_i0`), kg.
         pub m0: [f64; 3] = [0.6, 0.7, 0.8] => "m0" parameter {
-            unit: "kg", non_negative, describe: "Point mass on the pendulum (Table I)"
+            unit: "kg", check: MASS_OR_NONE, describe: "Point mass on the pendulum (Table I)"
         },
         /// Pendulum lengths `l[1..3]`, m.
         pub l: [f64; 3] = [0.75; 3] => "l" parameter {
-            unit: "m", positive, describe: "Length of the pendulum (Table I)"
+            unit: "m", check: LENGTH, describe: "Length of the pendulum (Table I)"
         },
         /// Distances from the bases to the point masses `l0[1..3]` (the paper's `l_i0`), m.
         pub l0: [f64; 3] = [0.375; 3] => "l0" parameter {
-            unit: "m", non_negative,
+            unit: "m", check: LENGTH_OR_ZERO,
             describe: "Distance from the pendulum base to the point mass (Table I)"
         },
         /// Viscous friction coefficients `D[1..3]` of the joints, N·m·s/rad.
@@ -60,39 +78,39 @@ fmi_export::variables! {
         },
         /// Rest length of the left spring `l_L0`, m.
         pub l_l0: f64 = 1.0 => "l_L0" parameter {
-            unit: "m", positive, describe: "Rest length of the left spring (Table I)"
+            unit: "m", check: LENGTH, describe: "Rest length of the left spring (Table I)"
         },
         /// Rest length of the right spring `l_R0`, m.
         pub l_r0: f64 = 1.0 => "l_R0" parameter {
-            unit: "m", positive, describe: "Rest length of the right spring (Table I)"
+            unit: "m", check: LENGTH, describe: "Rest length of the right spring (Table I)"
         },
         /// Distance from base 1 to the left spring's end on pendulum 1, `l_L1`, m.
         pub l_l1: f64 = 0.40 => "l_L1" parameter {
-            unit: "m", non_negative,
+            unit: "m", check: LENGTH_OR_ZERO,
             describe: "Left spring: attachment distance from base 1 (Table I)"
         },
         /// Distance from base 2 to the left spring's end on pendulum 2, `l_L2`, m.
         pub l_l2: f64 = 0.40 => "l_L2" parameter {
-            unit: "m", non_negative,
+            unit: "m", check: LENGTH_OR_ZERO,
             describe: "Left spring: attachment distance from base 2 (Table I)"
         },
         /// Distance from base 2 to the right spring's end on pendulum 2, `l_R2`, m.
         pub l_r2: f64 = 0.40 => "l_R2" parameter {
-            unit: "m", non_negative,
+            unit: "m", check: LENGTH_OR_ZERO,
             describe: "Right spring: attachment distance from base 2 (Table I)"
         },
         /// Distance from base 3 to the right spring's end on pendulum 3, `l_R3`, m.
         pub l_r3: f64 = 0.40 => "l_R3" parameter {
-            unit: "m", non_negative,
+            unit: "m", check: LENGTH_OR_ZERO,
             describe: "Right spring: attachment distance from base 3 (Table I)"
         },
         /// Distance between bases 1 and 2, `x_L`, m.
         pub x_l: f64 = 1.0 => "x_L" parameter {
-            unit: "m", positive, describe: "Distance between the bases 1 and 2 (Table I)"
+            unit: "m", check: LENGTH, describe: "Distance between the bases 1 and 2 (Table I)"
         },
         /// Distance between bases 2 and 3, `x_R`, m.
         pub x_r: f64 = 1.0 => "x_R" parameter {
-            unit: "m", positive, describe: "Distance between the bases 2 and 3 (Table I)"
+            unit: "m", check: LENGTH, describe: "Distance between the bases 2 and 3 (Table I)"
         },
         /// Gravity acceleration `g`, m/s².
         pub g: f64 = 9.81 => "g" parameter {
@@ -219,7 +237,7 @@ fn check(name: &str, value: f64, ok: bool, what: &str) -> Result<(), String> {
     if value.is_finite() && ok {
         Ok(())
     } else {
-        Err(format!("{name} = {value} is invalid: {what}"))
+        Err(format!("{name} = {} is invalid: {what}", Num(value)))
     }
 }
 
@@ -383,6 +401,8 @@ impl PlantParams {
     /// (`"m[2]"`, `"l0[1]"`, `"D[3]"`, `"k_L"`, `"l_L0"`, `"x_R"`, `"g"`, ...). NaN and ±inf are
     /// refused everywhere.
     ///
+    /// - Every mass within [`MASS_RANGE`] and every length within [`LENGTH_RANGE`]
+    ///   (1e-6..1e6 kg, m): subnormal, tiny and absurdly large magnitudes are refused.
     /// - `m[i] > 0`, `l[i] > 0`: a massless or zero-length rod has no inertia of its own.
     /// - `m0[i] ≥ 0`, `l0[i] ≥ 0`: no point mass, or a point mass on the pivot, is a valid
     ///   pendulum; `J_i > 0` still holds from the rod. Both are checked once more through
@@ -398,32 +418,14 @@ impl PlantParams {
     ///   direction: `g(q)` would be discontinuous there (and divide by zero), and the two rods
     ///   would pass through each other. With Table I the bound is `1 − 0.8 = 0.2 m`.
     pub fn validate(&self) -> Result<(), String> {
+        // Masses and lengths: the same ranges as the FMU's declared checks (MASS_RANGE,
+        // LENGTH_RANGE), for the callers that use the physics without the FMU.
         for i in 0..3 {
             let n = i + 1;
-            check(
-                &format!("m[{n}]"),
-                self.m[i],
-                self.m[i] > 0.0,
-                "the pendulum mass must be positive",
-            )?;
-            check(
-                &format!("m0[{n}]"),
-                self.m0[i],
-                self.m0[i] >= 0.0,
-                "the point mass must be non-negative",
-            )?;
-            check(
-                &format!("l[{n}]"),
-                self.l[i],
-                self.l[i] > 0.0,
-                "the pendulum length must be positive",
-            )?;
-            check(
-                &format!("l0[{n}]"),
-                self.l0[i],
-                self.l0[i] >= 0.0,
-                "the distance of the point mass from the base must be non-negative",
-            )?;
+            MASS.check(&format!("m[{n}]"), self.m[i])?;
+            MASS_OR_NONE.check(&format!("m0[{n}]"), self.m0[i])?;
+            LENGTH.check(&format!("l[{n}]"), self.l[i])?;
+            LENGTH_OR_ZERO.check(&format!("l0[{n}]"), self.l0[i])?;
             check(
                 &format!("D[{n}]"),
                 self.d[i],
@@ -443,23 +445,12 @@ impl PlantParams {
             self.k_r >= 0.0,
             "the spring constant must be non-negative",
         )?;
-        check(
-            "l_L0",
-            self.l_l0,
-            self.l_l0 > 0.0,
-            "the spring rest length must be positive",
-        )?;
-        check(
-            "l_R0",
-            self.l_r0,
-            self.l_r0 > 0.0,
-            "the spring rest length must be positive",
-        )?;
-        let attach = "the distance of the spring's end from the pendulum base must be non-negative";
-        check("l_L1", self.l_l1, self.l_l1 >= 0.0, attach)?;
-        check("l_L2", self.l_l2, self.l_l2 >= 0.0, attach)?;
-        check("l_R2", self.l_r2, self.l_r2 >= 0.0, attach)?;
-        check("l_R3", self.l_r3, self.l_r3 >= 0.0, attach)?;
+        LENGTH.check("l_L0", self.l_l0)?;
+        LENGTH.check("l_R0", self.l_r0)?;
+        LENGTH_OR_ZERO.check("l_L1", self.l_l1)?;
+        LENGTH_OR_ZERO.check("l_L2", self.l_l2)?;
+        LENGTH_OR_ZERO.check("l_R2", self.l_r2)?;
+        LENGTH_OR_ZERO.check("l_R3", self.l_r3)?;
         check(
             "g",
             self.g,
@@ -470,12 +461,7 @@ impl PlantParams {
             ("x_L", self.x_l, self.l_l1, self.l_l2, "l_L1", "l_L2"),
             ("x_R", self.x_r, self.l_r2, self.l_r3, "l_R2", "l_R3"),
         ] {
-            check(
-                name,
-                x,
-                x > 0.0,
-                "the distance between the pendulum bases must be positive",
-            )?;
+            LENGTH.check(name, x)?;
             check(
                 name,
                 x,
@@ -483,7 +469,7 @@ impl PlantParams {
                 &format!(
                     "it must exceed {ra_name} + {rb_name} = {} so that the spring's length can never \
                      reach zero (where its force has no direction)",
-                    ra + rb
+                    Num(ra + rb)
                 ),
             )?;
         }
@@ -697,13 +683,70 @@ mod tests {
     }
 
     #[test]
-    fn validate_refuses_inertia_overflow() {
+    fn validate_refuses_absurd_masses_and_lengths_before_the_inertia_overflows() {
         let p = PlantParams {
             m: [1e306, 0.2, 0.3],
             l: [1e2, 0.75, 0.75],
             ..PlantParams::default()
         };
         let e = p.validate().unwrap_err();
-        assert!(e.starts_with("J[1]"), "{e}");
+        assert_eq!(e, "m[1] = 1e306 must be in [1e-6, 1e6]");
+        for (p, name) in [
+            (
+                PlantParams {
+                    m: [1e-308, 0.2, 0.3],
+                    ..PlantParams::default()
+                },
+                "m[1] = 1e-308",
+            ),
+            (
+                PlantParams {
+                    m0: [0.6, 5e-324, 0.8],
+                    ..PlantParams::default()
+                },
+                "m0[2] = 5e-324",
+            ),
+            (
+                PlantParams {
+                    l: [0.75, 0.75, 1e308],
+                    ..PlantParams::default()
+                },
+                "l[3] = 1e308",
+            ),
+            (
+                PlantParams {
+                    l0: [1e-300, 0.375, 0.375],
+                    ..PlantParams::default()
+                },
+                "l0[1] = 1e-300",
+            ),
+            (
+                PlantParams {
+                    x_l: 1e7,
+                    ..PlantParams::default()
+                },
+                "x_L = 1e7",
+            ),
+            (
+                PlantParams {
+                    l_r0: 1e-9,
+                    ..PlantParams::default()
+                },
+                "l_R0 = 1e-9",
+            ),
+        ] {
+            let e = p.validate().unwrap_err();
+            assert!(e.starts_with(name) && e.len() < 60, "{name}: {e}");
+        }
+        // Within the ranges, zero point masses and attachments at the pivot are plants.
+        let p = PlantParams {
+            m: [1e-6, 1e6, 0.3],
+            m0: [0.0, 0.0, 1e6],
+            l: [1e-6, 1e6, 0.75],
+            l0: [0.0, 1e6, 0.375],
+            l_l1: 0.0,
+            ..PlantParams::default()
+        };
+        assert_eq!(p.validate(), Ok(()));
     }
 }
