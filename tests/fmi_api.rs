@@ -1074,3 +1074,83 @@ fn bad_parameters_are_refused_at_exit_initialization_mode() {
         instance.do_step(0.0, H, true).unwrap();
     }
 }
+
+// ----- restored states are validated (issue 12, finding 5) -----------------------------------
+
+/// The value `vr` in a serialised state (layout of `fmi-export/src/snapshot.rs`): magic,
+/// version, GUID, machine state, four times, the count of values, the values.
+fn value_offset(bytes: &[u8], vr: u32) -> usize {
+    let guid_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    16 + guid_len + 1 + 4 * 8 + 4 + 8 * vr as usize
+}
+
+#[test]
+fn a_serialised_plant_state_with_a_negative_mass_is_refused_with_fmi2error_naming_it() {
+    let fmu = plant_fmu();
+    let log = LogCollector::new();
+    let mut p = instantiate(&fmu, "p", &log);
+    initialise(&mut p);
+    let u = vr3(&fmu, "u");
+    let q = vr3(&fmu, "q");
+    let mut reference = instantiate(&fmu, "reference", &log);
+    initialise(&mut reference);
+    for k in 0..20 {
+        for instance in [&mut p, &mut reference] {
+            instance
+                .set_real(&u, &input_signal(k as f64 * H, 3))
+                .unwrap();
+            instance.do_step(k as f64 * H, H, true).unwrap();
+        }
+    }
+    let state = p.get_fmu_state().unwrap();
+    let mut bytes = p.serialize_fmu_state(&state).unwrap();
+    let at = value_offset(&bytes, vr(&fmu, "m[1]"));
+    assert_eq!(&bytes[at..at + 8], &0.1f64.to_le_bytes(), "the layout");
+    bytes[at..at + 8].copy_from_slice(&(-1.0f64).to_le_bytes());
+    let error = p
+        .deserialize_fmu_state(&bytes)
+        .expect_err("a state with m[1] = -1 must be refused");
+    assert_eq!(error.status(), Some(Status::Error), "{error}");
+    let message = error.message().unwrap_or_default();
+    assert!(
+        message.contains("fmi2DeSerializeFMUstate") && message.contains("m[1] = -1"),
+        "{message}"
+    );
+    // The instance is unchanged and usable: it steps on exactly as the untouched one.
+    for k in 20..40 {
+        for instance in [&mut p, &mut reference] {
+            instance
+                .set_real(&u, &input_signal(k as f64 * H, 3))
+                .unwrap();
+            instance.do_step(k as f64 * H, H, true).unwrap();
+        }
+    }
+    assert_eq!(bits(&get(&p, &q)), bits(&get(&reference, &q)));
+    // The valid state still deserialises and sets.
+    bytes[at..at + 8].copy_from_slice(&0.1f64.to_le_bytes());
+    let back = p.deserialize_fmu_state(&bytes).unwrap();
+    p.set_fmu_state(&back).unwrap();
+    p.free_fmu_state(back).unwrap();
+    p.free_fmu_state(state).unwrap();
+}
+
+#[test]
+fn an_absurd_gain_is_refused_at_initialisation_naming_it() {
+    let fmu = controller_fmu();
+    for (name, value, words) in [
+        ("K_rho[2]", 1e308, "K_rho[2] = 1e308 must be in [0, 1e100]"),
+        ("alpha", f64::NAN, "alpha = NaN must be finite"),
+    ] {
+        let log = LogCollector::new();
+        let mut c = instantiate(&fmu, "c", &log);
+        c.setup_experiment(None, 0.0, None).unwrap();
+        c.enter_initialization_mode().unwrap();
+        c.set_real(&[vr(&fmu, name)], &[value]).unwrap();
+        let error = c
+            .exit_initialization_mode()
+            .expect_err("the gain must be refused");
+        assert_eq!(error.status(), Some(Status::Error), "{error}");
+        let message = error.message().unwrap_or_default();
+        assert!(message.contains(words), "{name}: {message}");
+    }
+}
