@@ -96,7 +96,8 @@ impl Default for Experiment {
 /// [`state!`](crate::state)): it is saved in FMU states and restored generically.
 pub trait Model: Clone + Send + State + 'static {
     /// The variable table and everything else modelDescription.xml says.
-    /// Built once (e.g. in a `OnceLock`); immutable afterwards.
+    /// Built once per load of the binary (by [`crate::model_vars!`], freed at unload:
+    /// [`crate::unload`]); immutable meanwhile.
     fn info() -> &'static ModelInfo;
 
     /// A fresh model with its internal state at rest.
@@ -131,6 +132,14 @@ pub trait Model: Clone + Send + State + 'static {
     /// the call (a model that must refuse does so in [`Model::validate`]).
     fn warnings(&self, _values: &Values) -> Vec<String> {
         Vec::new()
+    }
+
+    /// Checks of the internal state ([`State`]) that an FMU state restored past
+    /// initialisation carries (fmi2SetFMUstate, fmi2DeSerializeFMUstate), after its variable
+    /// values passed [`validate`]: e.g. a continuous state must be finite. The message names
+    /// the quantity.
+    fn validate_state(&self) -> Result<(), String> {
+        Ok(())
     }
 
     /// Called after the internal state was restored from a serialised FMU state, with the
