@@ -88,6 +88,20 @@ fn offset_in(whole: &str, part: &[u8]) -> Option<usize> {
 /// Parses `xml` into its root element. Rejects anything that is not well-formed XML, and
 /// elements nested deeper than [`MAX_DEPTH`].
 pub fn parse(xml: &str) -> Result<Element, Error> {
+    parse_with(xml, &[], |_, _| Ok(()))
+}
+
+/// Parses `xml` like [`parse`], but streams the long lists: each complete element whose
+/// ancestors' local names are `streamed[i]` (root first) goes to `take(i, element)` instead
+/// of into its parent, which is left without it. Memory then holds one such element at a
+/// time rather than the tree of all of them (the 10^6 `<ScalarVariable>`s of a large
+/// modelDescription). The whole document is still checked for well-formedness: an error
+/// of `take` stops the parse and is returned as is.
+pub fn parse_with(
+    xml: &str,
+    streamed: &[&[&str]],
+    mut take: impl FnMut(usize, Element) -> Result<(), Error>,
+) -> Result<Element, Error> {
     let xml = xml.strip_prefix('\u{feff}').unwrap_or(xml);
     let lines = Lines::new(xml);
     let mut reader = Reader::from_str(xml);
@@ -132,7 +146,7 @@ pub fn parse(xml: &str) -> Result<Element, Error> {
                     return Err(Error::at(line, "more than one root element"));
                 }
                 let element = element(xml, &lines, &reader, &start, line)?;
-                attach(&mut stack, &mut root, element);
+                attach(&mut stack, &mut root, element, streamed, &mut take)?;
             }
             Event::End(end) => {
                 let close = String::from_utf8_lossy(end.name().as_ref()).into_owned();
@@ -144,7 +158,7 @@ pub fn parse(xml: &str) -> Result<Element, Error> {
                         ));
                     }
                     Some((qname, element)) if qname == end.name().as_ref() => {
-                        attach(&mut stack, &mut root, element);
+                        attach(&mut stack, &mut root, element, streamed, &mut take)?;
                     }
                     Some((qname, element)) => {
                         // If the end tag closes an ancestor, this element was left open;
@@ -211,11 +225,30 @@ pub fn parse(xml: &str) -> Result<Element, Error> {
     }
 }
 
-fn attach(stack: &mut [(Vec<u8>, Element)], root: &mut Option<Element>, element: Element) {
+/// Puts a complete element into its parent, or hands it to `take` if its ancestors are one
+/// of the `streamed` paths.
+fn attach(
+    stack: &mut [(Vec<u8>, Element)],
+    root: &mut Option<Element>,
+    element: Element,
+    streamed: &[&[&str]],
+    take: &mut impl FnMut(usize, Element) -> Result<(), Error>,
+) -> Result<(), Error> {
+    let slot = streamed.iter().position(|path| {
+        path.len() == stack.len()
+            && stack
+                .iter()
+                .zip(path.iter())
+                .all(|((_, open), name)| open.name == *name)
+    });
+    if let Some(slot) = slot {
+        return take(slot, element);
+    }
     match stack.last_mut() {
         Some((_, parent)) => parent.children.push(element),
         None => *root = Some(element),
     }
+    Ok(())
 }
 
 fn element(
@@ -280,9 +313,11 @@ fn element(
 /// Decodes file bytes to text: UTF-8 (BOM optional), UTF-16 with BOM, or Latin-1 when the XML
 /// declaration says ISO-8859-1 / Latin-1 / Windows-1252 (Windows-1252 is approximated by
 /// Latin-1, which differs only in rarely used punctuation in 0x80..0x9F).
-pub(crate) fn decode_bytes(bytes: &[u8]) -> Result<String, String> {
-    if let Some(rest) = bytes.strip_prefix(&[0xEF, 0xBB, 0xBF]) {
-        return String::from_utf8(rest.to_vec()).map_err(|e| format!("invalid UTF-8: {e}"));
+/// Takes the bytes, so that UTF-8 text (the usual case) becomes the `String` without a copy.
+pub(crate) fn decode_bytes(mut bytes: Vec<u8>) -> Result<String, String> {
+    if bytes.starts_with(&[0xEF, 0xBB, 0xBF]) {
+        bytes.drain(..3);
+        return String::from_utf8(bytes).map_err(|e| format!("invalid UTF-8: {}", e.utf8_error()));
     }
     if let Some(rest) = bytes.strip_prefix(&[0xFF, 0xFE]) {
         return utf16(rest, u16::from_le_bytes);
@@ -297,10 +332,10 @@ pub(crate) fn decode_bytes(bytes: &[u8]) -> Result<String, String> {
                 .iter()
                 .any(|enc| decl.contains(enc))
         });
-    match std::str::from_utf8(bytes) {
-        Ok(s) => Ok(s.to_owned()),
-        Err(_) if declared_latin1 => Ok(bytes.iter().map(|&b| char::from(b)).collect()),
-        Err(e) => Err(format!("invalid UTF-8: {e}")),
+    match String::from_utf8(bytes) {
+        Ok(s) => Ok(s),
+        Err(e) if declared_latin1 => Ok(e.as_bytes().iter().map(|&b| char::from(b)).collect()),
+        Err(e) => Err(format!("invalid UTF-8: {}", e.utf8_error())),
     }
 }
 
@@ -355,9 +390,9 @@ mod tests {
     #[test]
     fn latin1_decoding() {
         let bytes = b"<?xml version=\"1.0\" encoding=\"ISO-8859-1\"?><a d=\"\xb0C\"/>";
-        let text = decode_bytes(bytes).unwrap();
+        let text = decode_bytes(bytes.to_vec()).unwrap();
         assert!(text.contains("\u{b0}C"));
         let utf8_bad = b"<a d=\"\xb0C\"/>";
-        assert!(decode_bytes(utf8_bad).is_err());
+        assert!(decode_bytes(utf8_bad.to_vec()).is_err());
     }
 }

@@ -476,8 +476,7 @@ impl ModelDescription {
 
     /// Parses a `modelDescription.xml` document.
     pub fn from_xml(xml: &str) -> Result<Self, Error> {
-        let root = dom::parse(xml)?;
-        read::model_description(&root)
+        read::from_xml(xml)
     }
 
     /// Reads and parses a file. Accepts UTF-8 (with or without BOM), UTF-16 with BOM and
@@ -486,7 +485,7 @@ impl ModelDescription {
     pub fn from_file(path: &Path) -> Result<Self, Error> {
         let bytes = std::fs::read(path)
             .map_err(|e| Error::nowhere(format!("cannot read {}: {e}", path.display())))?;
-        let text = dom::decode_bytes(&bytes)
+        let text = dom::decode_bytes(bytes)
             .map_err(|e| Error::nowhere(format!("{} (in {})", e, path.display())))?;
         Self::from_xml(&text).map_err(|e| Error {
             line: e.line,

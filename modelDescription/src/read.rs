@@ -2,7 +2,7 @@
 //! add their own); known attributes with bad values are errors that name the line, the element
 //! and the attribute.
 
-use crate::dom::{Attr, Element};
+use crate::dom::{self, Attr, Element};
 use crate::*;
 
 type Result<T> = std::result::Result<T, Error>;
@@ -201,7 +201,72 @@ fn type_element(el: &Element) -> Result<&Element> {
     Ok(first)
 }
 
-pub(crate) fn model_description(root: &Element) -> Result<ModelDescription> {
+/// The long lists of a modelDescription, streamed out of the tree while parsing (see
+/// [`dom::parse_with`]): the variables, then the three lists of `<ModelStructure>`.
+const STREAMED: [&[&str]; 4] = [
+    &["fmiModelDescription", "ModelVariables"],
+    &["fmiModelDescription", "ModelStructure", "Outputs"],
+    &["fmiModelDescription", "ModelStructure", "Derivatives"],
+    &["fmiModelDescription", "ModelStructure", "InitialUnknowns"],
+];
+
+/// A streamed list: its items converted as they are parsed, or the first conversion error
+/// (reported later, in the order the tree-walking reader would meet it).
+struct Streamed<T> {
+    items: Vec<T>,
+    error: Option<Error>,
+}
+
+impl<T> Default for Streamed<T> {
+    fn default() -> Self {
+        Streamed {
+            items: Vec::new(),
+            error: None,
+        }
+    }
+}
+
+impl<T> Streamed<T> {
+    fn add(&mut self, convert: impl FnOnce() -> Result<T>) {
+        if self.error.is_none() {
+            match convert() {
+                Ok(item) => self.items.push(item),
+                Err(e) => self.error = Some(e),
+            }
+        }
+    }
+
+    fn into_result(self) -> Result<Vec<T>> {
+        match self.error {
+            Some(e) => Err(e),
+            None => Ok(self.items),
+        }
+    }
+}
+
+/// Parses and converts a document. The variables and the ModelStructure's unknowns are
+/// converted one element at a time while parsing, so memory holds the typed lists and the
+/// text, never the element tree of the whole file.
+pub(crate) fn from_xml(xml: &str) -> Result<ModelDescription> {
+    let mut variables = Streamed::default();
+    let mut unknowns: [Streamed<Unknown>; 3] = Default::default();
+    let root = dom::parse_with(xml, &STREAMED, |slot, el| {
+        match slot {
+            0 if el.name == "ScalarVariable" => variables.add(|| scalar_variable(&el)),
+            1..=3 if el.name == "Unknown" => unknowns[slot - 1].add(|| unknown(&el)),
+            // Anything else in these lists is ignored, as unknown elements are elsewhere.
+            _ => {}
+        }
+        Ok(())
+    })?;
+    model_description(&root, variables, unknowns)
+}
+
+fn model_description(
+    root: &Element,
+    variables: Streamed<ScalarVariable>,
+    unknowns: [Streamed<Unknown>; 3],
+) -> Result<ModelDescription> {
     if root.name != "fmiModelDescription" {
         return Err(Error::at(
             root.line,
@@ -221,10 +286,7 @@ pub(crate) fn model_description(root: &Element) -> Result<ModelDescription> {
     }
 
     let model_variables = match single(root, "ModelVariables")? {
-        Some(mv) => mv
-            .children_named("ScalarVariable")
-            .map(scalar_variable)
-            .collect::<Result<Vec<_>>>()?,
+        Some(_) => variables.into_result()?,
         None => {
             return Err(Error::at(
                 root.line,
@@ -233,7 +295,7 @@ pub(crate) fn model_description(root: &Element) -> Result<ModelDescription> {
         }
     };
     let model_structure = match single(root, "ModelStructure")? {
-        Some(ms) => model_structure(ms)?,
+        Some(ms) => model_structure(ms, unknowns)?,
         None => {
             return Err(Error::at(
                 root.line,
@@ -462,17 +524,19 @@ fn scalar_variable(el: &Element) -> Result<ScalarVariable> {
     })
 }
 
-fn model_structure(el: &Element) -> Result<ModelStructure> {
-    let list = |name: &str| -> Result<Vec<Unknown>> {
+/// `unknowns`: the streamed `<Unknown>`s of `Outputs`, `Derivatives` and `InitialUnknowns`.
+fn model_structure(el: &Element, unknowns: [Streamed<Unknown>; 3]) -> Result<ModelStructure> {
+    let [outputs, derivatives, initial_unknowns] = unknowns;
+    let list = |name: &str, streamed: Streamed<Unknown>| -> Result<Vec<Unknown>> {
         match single(el, name)? {
-            Some(l) => l.children_named("Unknown").map(unknown).collect(),
+            Some(_) => streamed.into_result(),
             None => Ok(Vec::new()),
         }
     };
     Ok(ModelStructure {
-        outputs: list("Outputs")?,
-        derivatives: list("Derivatives")?,
-        initial_unknowns: list("InitialUnknowns")?,
+        outputs: list("Outputs", outputs)?,
+        derivatives: list("Derivatives", derivatives)?,
+        initial_unknowns: list("InitialUnknowns", initial_unknowns)?,
     })
 }
 
