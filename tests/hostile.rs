@@ -162,6 +162,59 @@ fn too_many_entries_are_refused() {
 }
 
 #[test]
+fn the_default_limit_plus_one_entries_are_refused_by_their_declared_count() {
+    let scratch = Scratch::new();
+    let limit = archive::DEFAULT_MAX_ENTRIES;
+    let names: Vec<String> = (0..=limit).map(|i| format!("{i}")).collect();
+    let entries: Vec<Entry<'_>> = names.iter().map(|n| Entry::File(n, b"")).collect();
+    support::write_zip(&scratch.path().join("case.fmu"), &entries);
+    let error = open_refused(&scratch, "case.fmu", &scratch.options(MIB, limit));
+    assert!(
+        error
+            .to_string()
+            .contains("the archive has 100001 entries, more than the limit of 100000"),
+        "{error}"
+    );
+}
+
+#[test]
+fn a_zip64_count_of_a_million_entries_is_refused_before_the_directory_is_read() {
+    // Issue 12, finding 7: 10^6 entries took 592 MB before the limit refused them, because
+    // the zip reader loads the whole central directory first. This archive has no central
+    // directory at all, only the zip64 end records declaring 10^6 entries: a refusal by
+    // count (not "not a zip archive") shows the count is read before the directory.
+    let scratch = Scratch::new();
+    let mut bytes = Vec::new();
+    bytes.extend_from_slice(b"PK\x06\x06");
+    bytes.extend_from_slice(&44u64.to_le_bytes());
+    bytes.extend_from_slice(&[45, 0, 45, 0, 0, 0, 0, 0, 0, 0, 0, 0]);
+    bytes.extend_from_slice(&1_000_000u64.to_le_bytes());
+    bytes.extend_from_slice(&1_000_000u64.to_le_bytes());
+    bytes.extend_from_slice(&[0; 16]);
+    bytes.extend_from_slice(b"PK\x06\x07\0\0\0\0");
+    bytes.extend_from_slice(&0u64.to_le_bytes());
+    bytes.extend_from_slice(&1u32.to_le_bytes());
+    bytes.extend_from_slice(b"PK\x05\x06\0\0\0\0\xff\xff\xff\xff\0\0\0\0\xff\xff\xff\xff\0\0");
+    fs::write(scratch.path().join("case.fmu"), bytes).unwrap();
+    let error = open_refused(
+        &scratch,
+        "case.fmu",
+        &scratch.options(MIB, archive::DEFAULT_MAX_ENTRIES),
+    );
+    assert!(
+        matches!(
+            error,
+            Error::TooManyEntries {
+                count: 1_000_000,
+                limit: 100_000,
+                ..
+            }
+        ),
+        "{error:?}"
+    );
+}
+
+#[test]
 fn zip_bomb_with_honest_header_is_refused_before_writing() {
     let scratch = Scratch::new();
     let zeros = vec![0u8; 3 * MIB as usize];

@@ -5,6 +5,8 @@
 //! *before* anything is written (no absolute paths, no `..`, no backslashes, no links or
 //! special files, no duplicates), the number of entries and the total size are bounded,
 //! and sizes are counted while inflating because a zip bomb's header can claim anything.
+//! The entry count is read from the end-of-central-directory record (zip64 included) and
+//! refused before the zip reader loads the central directory into memory.
 //! The folder is created with mode 0700 and removed when the [`ExtractedArchive`] drops.
 //!
 //! # The extraction cache
@@ -201,6 +203,27 @@ pub fn extract_with(archive: &Path, options: &ExtractOptions) -> Result<Extracte
         path: archive.to_path_buf(),
         source,
     })?;
+    // The zip reader parses the whole central directory into memory first (10^6 entries:
+    // 592 MB), so the declared count is read from the end record and refused before that.
+    let mut file = file;
+    let declared = declared_entries(&mut file).map_err(|e| match e {
+        Declared::Io(source) => Error::Io {
+            action: "read",
+            path: archive.to_path_buf(),
+            source,
+        },
+        Declared::Invalid(reason) => Error::NotAZip {
+            archive: archive.to_path_buf(),
+            reason: reason.to_owned(),
+        },
+    })?;
+    if declared > options.max_entries as u64 {
+        return Err(Error::TooManyEntries {
+            archive: archive.to_path_buf(),
+            count: usize::try_from(declared).unwrap_or(usize::MAX),
+            limit: options.max_entries,
+        });
+    }
     let mut zip = ZipArchive::new(io::BufReader::new(file)).map_err(|e| match e {
         ZipError::Io(source) if source.kind() != io::ErrorKind::UnexpectedEof => Error::Io {
             action: "read",
@@ -397,6 +420,97 @@ fn verified(folder: &Path, plan: &[Planned]) -> bool {
         }
         fs::read(&path).is_ok_and(|bytes| crc32fast::hash(&bytes) == p.crc32)
     })
+}
+
+/// Why [`declared_entries`] found no count.
+#[derive(Debug)]
+enum Declared {
+    Io(io::Error),
+    Invalid(&'static str),
+}
+
+impl From<io::Error> for Declared {
+    fn from(e: io::Error) -> Self {
+        Declared::Io(e)
+    }
+}
+
+const EOCD_SIGNATURE: &[u8; 4] = b"PK\x05\x06";
+const EOCD_LEN: usize = 22;
+const ZIP64_LOCATOR_SIGNATURE: &[u8; 4] = b"PK\x06\x07";
+const ZIP64_LOCATOR_LEN: u64 = 20;
+const ZIP64_EOCD_SIGNATURE: &[u8; 4] = b"PK\x06\x06";
+const ZIP64_EOCD_LEN: usize = 56;
+
+/// The number of entries the archive's end-of-central-directory record declares (the
+/// zip64 record's when the classic one says so), read from the end of the file without
+/// touching the central directory itself. The record must be within the last 64 KiB + 22
+/// bytes (its comment is at most 65535 bytes), as zip readers look for it there; every
+/// signature found there counts, and the largest declaration wins, so a decoy record in
+/// the comment cannot hide the real one's count.
+fn declared_entries<R: Read + io::Seek>(file: &mut R) -> Result<u64, Declared> {
+    use std::io::SeekFrom;
+    let len = file.seek(SeekFrom::End(0))?;
+    let tail_len = len.min((EOCD_LEN + usize::from(u16::MAX)) as u64);
+    let tail_start = len - tail_len;
+    let mut tail = vec![0u8; usize::try_from(tail_len).unwrap_or(0)];
+    file.seek(SeekFrom::Start(tail_start))?;
+    file.read_exact(&mut tail)?;
+    let u16_at = |b: &[u8], at: usize| u16::from_le_bytes([b[at], b[at + 1]]);
+    let u32_at = |b: &[u8], at: usize| u32::from_le_bytes(b[at..at + 4].try_into().expect("4"));
+    let mut found = None;
+    for at in (0..tail.len().saturating_sub(EOCD_LEN - 1)).rev() {
+        if tail[at..at + 4] != *EOCD_SIGNATURE {
+            continue;
+        }
+        let record = &tail[at..at + EOCD_LEN];
+        let (on_disk, total) = (u16_at(record, 8), u16_at(record, 10));
+        let mut count = u64::from(on_disk.max(total));
+        let may_be_zip64 =
+            on_disk == u16::MAX || total == u16::MAX || u32_at(record, 16) == u32::MAX;
+        let position = tail_start + at as u64;
+        if may_be_zip64 && position >= ZIP64_LOCATOR_LEN {
+            let locator_position = position - ZIP64_LOCATOR_LEN;
+            let mut locator = [0u8; ZIP64_LOCATOR_LEN as usize];
+            file.seek(SeekFrom::Start(locator_position))?;
+            file.read_exact(&mut locator)?;
+            if locator[..4] == *ZIP64_LOCATOR_SIGNATURE {
+                count = count.max(zip64_entries(file, locator_position)?);
+            }
+        }
+        found = Some(found.map_or(count, |c: u64| c.max(count)));
+    }
+    found.ok_or(Declared::Invalid(
+        "no end-of-central-directory record in its last 65557 bytes",
+    ))
+}
+
+/// The entry count of the zip64 end-of-central-directory record that ends at the locator
+/// at `locator_position` (the record may carry up to 64 KiB of extensible data).
+fn zip64_entries<R: Read + io::Seek>(file: &mut R, locator_position: u64) -> Result<u64, Declared> {
+    use std::io::SeekFrom;
+    let window_len = locator_position.min(ZIP64_EOCD_LEN as u64 + u64::from(u16::MAX));
+    let window_start = locator_position - window_len;
+    let mut window = vec![0u8; usize::try_from(window_len).unwrap_or(0)];
+    file.seek(SeekFrom::Start(window_start))?;
+    file.read_exact(&mut window)?;
+    let mut count = None;
+    for at in (0..window.len().saturating_sub(ZIP64_EOCD_LEN - 1)).rev() {
+        if window[at..at + 4] != *ZIP64_EOCD_SIGNATURE {
+            continue;
+        }
+        let record = &window[at..at + ZIP64_EOCD_LEN];
+        let field = |i: usize| u64::from_le_bytes(record[i..i + 8].try_into().expect("8"));
+        // The record's size field counts from after itself (12 bytes in).
+        if field(4).checked_add(12) != Some(window_len - at as u64) {
+            continue;
+        }
+        let declared = field(24).max(field(32));
+        count = Some(count.map_or(declared, |c: u64| c.max(declared)));
+    }
+    count.ok_or(Declared::Invalid(
+        "a zip64 locator without its zip64 end-of-central-directory record",
+    ))
 }
 
 /// The raw names of the central directory headers starting at `start`, at most `limit`
@@ -597,6 +711,93 @@ fn write_entries<R: Read + io::Seek>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A classic end record declaring `on_disk` / `total` entries, with a comment.
+    fn eocd(on_disk: u16, total: u16, cd_offset: u32, comment: &[u8]) -> Vec<u8> {
+        let mut r = EOCD_SIGNATURE.to_vec();
+        r.extend([0, 0, 0, 0]); // disk numbers
+        r.extend(on_disk.to_le_bytes());
+        r.extend(total.to_le_bytes());
+        r.extend(0u32.to_le_bytes()); // directory size
+        r.extend(cd_offset.to_le_bytes());
+        r.extend(u16::try_from(comment.len()).unwrap().to_le_bytes());
+        r.extend(comment);
+        r
+    }
+
+    /// A zip64 end record (at offset `at`) declaring `entries`, followed by its locator.
+    fn zip64(at: u64, entries: u64) -> Vec<u8> {
+        let mut r = ZIP64_EOCD_SIGNATURE.to_vec();
+        r.extend(44u64.to_le_bytes()); // size of the rest of the record
+        r.extend([45, 0, 45, 0, 0, 0, 0, 0, 0, 0, 0, 0]); // versions, disk numbers
+        r.extend(entries.to_le_bytes());
+        r.extend(entries.to_le_bytes());
+        r.extend(0u64.to_le_bytes()); // directory size
+        r.extend(0u64.to_le_bytes()); // directory offset
+        assert_eq!(r.len(), ZIP64_EOCD_LEN);
+        r.extend(ZIP64_LOCATOR_SIGNATURE);
+        r.extend(0u32.to_le_bytes());
+        r.extend(at.to_le_bytes());
+        r.extend(1u32.to_le_bytes());
+        r
+    }
+
+    fn declared(bytes: Vec<u8>) -> Result<u64, Declared> {
+        declared_entries(&mut io::Cursor::new(bytes))
+    }
+
+    #[test]
+    fn the_entry_count_is_read_from_the_end_record() {
+        // A real archive, as the zip crate writes it.
+        let mut out = io::Cursor::new(Vec::new());
+        let mut w = zip::ZipWriter::new(&mut out);
+        for i in 0..7 {
+            w.start_file(format!("f{i}"), zip::write::SimpleFileOptions::default())
+                .unwrap();
+        }
+        w.finish().unwrap();
+        assert_eq!(declared(out.into_inner()).unwrap(), 7);
+
+        let mut junk = vec![0u8; 1000];
+        junk.extend(eocd(3, 3, 0, b"a comment"));
+        assert_eq!(declared(junk).unwrap(), 3);
+        // The larger of the two counts, and of a decoy record in the comment.
+        assert_eq!(declared(eocd(9, 2, 0, b"")).unwrap(), 9);
+        let decoy = eocd(60_000, 60_000, 0, b"");
+        assert_eq!(declared(eocd(1, 1, 0, &decoy)).unwrap(), 60_000);
+    }
+
+    #[test]
+    fn a_zip64_count_is_read_from_the_zip64_record() {
+        let mut bytes = vec![0u8; 100];
+        bytes.extend(zip64(100, 1_000_000));
+        bytes.extend(eocd(u16::MAX, u16::MAX, u32::MAX, b""));
+        assert_eq!(declared(bytes).unwrap(), 1_000_000);
+        // A locator whose record is missing is refused, not guessed.
+        let mut broken = zip64(0, 5);
+        broken[..4].copy_from_slice(b"XXXX");
+        broken.extend(eocd(u16::MAX, u16::MAX, u32::MAX, b""));
+        assert!(matches!(declared(broken), Err(Declared::Invalid(_))));
+        // Without the 0xFFFF marks the locator is not consulted (as zip readers do).
+        let mut plain = zip64(0, 1_000_000);
+        plain.extend(eocd(4, 4, 0, b""));
+        assert_eq!(declared(plain).unwrap(), 4);
+    }
+
+    #[test]
+    fn no_end_record_is_not_a_zip() {
+        for bytes in [
+            Vec::new(),
+            b"plain text, not a zip".to_vec(),
+            eocd(1, 1, 0, b"")[..21].to_vec(),
+        ] {
+            assert!(matches!(declared(bytes), Err(Declared::Invalid(_))));
+        }
+        // The record must lie within the last 64 KiB + 22 bytes.
+        let mut far = eocd(1, 1, 0, b"");
+        far.extend(vec![0u8; 70_000]);
+        assert!(matches!(declared(far), Err(Declared::Invalid(_))));
+    }
 
     #[test]
     fn names_are_validated() {
