@@ -630,3 +630,49 @@ fn deeply_nested_model_description_is_refused_with_its_line() {
     );
     assert_nothing_left(&scratch, "deep.fmu");
 }
+
+#[test]
+fn deeply_nested_xml_is_refused_by_the_cli_with_file_and_line() {
+    // Issue 12, finding 1, as reproduced there: `rise-cosim info deep.fmu` on 150 000 nested
+    // elements aborted with exit 134 ("has overflowed its stack"); the same for an SSP's
+    // SystemStructure.ssd. Now both are load errors (exit 3) naming the file and line.
+    let deep = format!("{}{}", "<a>".repeat(150_000), "</a>".repeat(150_000));
+    for (archive, entry) in [
+        ("deep.fmu", "modelDescription.xml"),
+        ("deep.ssp", "SystemStructure.ssd"),
+    ] {
+        let scratch = Scratch::new();
+        support::write_zip(
+            &scratch.path().join(archive),
+            &[Entry::File(entry, deep.as_bytes())],
+        );
+        for command in ["info", "simulate"] {
+            let out = std::process::Command::new(env!("CARGO_BIN_EXE_rise-cosim"))
+                .args([command, archive])
+                .current_dir(scratch.path())
+                .env("COSIM_CACHE_DIR", scratch.path().join("cache"))
+                .env("TMPDIR", scratch.extract_dir())
+                .output()
+                .expect("run rise-cosim");
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(
+                out.status.code(),
+                Some(3),
+                "rise-cosim {command} {archive}: {:?}, {stderr}",
+                out.status
+            );
+            assert!(
+                stderr.contains(&format!("{archive}/{entry}:1:"))
+                    && stderr.contains("nest deeper than 256 levels"),
+                "rise-cosim {command} {archive}: {stderr}"
+            );
+        }
+        assert!(
+            fs::read_dir(scratch.extract_dir())
+                .unwrap()
+                .next()
+                .is_none(),
+            "a temporary folder was left behind"
+        );
+    }
+}
