@@ -499,10 +499,15 @@ pub fn read_ssv(path: &Path, label: &Path) -> Result<Vec<Parameter>, Error> {
         path: label.to_path_buf(),
         source,
     })?;
-    let root = parse_xml(&text, label)?;
+    parse_ssv(&text, label)
+}
+
+/// Parses the text of a `.ssv` file (`ssv:ParameterSet`); `file` names it in errors.
+pub fn parse_ssv(text: &str, file: &Path) -> Result<Vec<Parameter>, Error> {
+    let root = parse_xml(text, file)?;
     if root.name != "ParameterSet" {
         return Err(xml_error(
-            label,
+            file,
             root.line,
             format!(
                 "the root element is <{}>, not <ssv:ParameterSet>",
@@ -510,7 +515,7 @@ pub fn read_ssv(path: &Path, label: &Path) -> Result<Vec<Parameter>, Error> {
             ),
         ));
     }
-    parameter_set(&root, label)
+    parameter_set(&root, file)
 }
 
 /// Turns a `source` URI of an SSD into a relative or absolute path: strips a `file:`

@@ -485,12 +485,17 @@ impl ModelDescription {
     pub fn from_file(path: &Path) -> Result<Self, Error> {
         let bytes = std::fs::read(path)
             .map_err(|e| Error::nowhere(format!("cannot read {}: {e}", path.display())))?;
-        let text = dom::decode_bytes(bytes)
-            .map_err(|e| Error::nowhere(format!("{} (in {})", e, path.display())))?;
-        Self::from_xml(&text).map_err(|e| Error {
+        Self::from_bytes(bytes).map_err(|e| Error {
             line: e.line,
             message: format!("{} (in {})", e.message, path.display()),
         })
+    }
+
+    /// Decodes (as [`from_file`](Self::from_file) does) and parses the bytes of a file.
+    /// UTF-8 is parsed in place, without a copy.
+    pub fn from_bytes(bytes: Vec<u8>) -> Result<Self, Error> {
+        let text = dom::decode_bytes(bytes).map_err(Error::nowhere)?;
+        Self::from_xml(&text)
     }
 
     /// A GUID derived from the content: SHA-256 of [`to_xml`](Self::to_xml) with `guid` set to
