@@ -82,6 +82,17 @@ fi
 step "cargo test --workspace"
 cargo test --workspace || fail "cargo test failed"
 
+step "scripts/fuzz.sh 20 (each fuzz target for 20 s)"
+set +e
+bash scripts/fuzz.sh 20
+status=$?
+set -e
+case $status in
+    0) ;;
+    77) printf 'test.sh: WARNING: fuzzing was SKIPPED: this toolchain cannot build the fuzz targets (reason above)\n' >&2 ;;
+    *) fail "scripts/fuzz.sh found a crash or could not run (exit code $status)" ;;
+esac
+
 step "scripts/build-fmus.sh"
 bash scripts/build-fmus.sh || fail "scripts/build-fmus.sh could not build the FMUs"
 
