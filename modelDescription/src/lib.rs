@@ -9,7 +9,10 @@
 //! who has to fix a broken FMU needs to know where to look.
 //!
 //! The parser is a hand-written pass over `quick_xml::Reader` events that builds a small element
-//! tree which remembers line numbers, followed by a typed conversion. quick-xml's serde layer was
+//! tree which remembers line numbers, followed by a typed conversion. The long lists (the
+//! variables, the ModelStructure's unknowns) are converted element by element while parsing
+//! and never held as a tree, so reading peaks at a small multiple of the file's size
+//! (`tests/memory.rs`). quick-xml's serde layer was
 //! not used for reading: its errors carry no position, and FMI's "one of five type elements
 //! inside `<ScalarVariable>`" layout maps poorly onto serde enums. Writing is equally hand-made,
 //! so attribute order, float formatting and escaping are fully under our control and the output
