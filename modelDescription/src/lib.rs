@@ -9,7 +9,10 @@
 //! who has to fix a broken FMU needs to know where to look.
 //!
 //! The parser is a hand-written pass over `quick_xml::Reader` events that builds a small element
-//! tree which remembers line numbers, followed by a typed conversion. quick-xml's serde layer was
+//! tree which remembers line numbers, followed by a typed conversion. The long lists (the
+//! variables, the ModelStructure's unknowns) are converted element by element while parsing
+//! and never held as a tree, so reading peaks at a small multiple of the file's size
+//! (`tests/memory.rs`). quick-xml's serde layer was
 //! not used for reading: its errors carry no position, and FMI's "one of five type elements
 //! inside `<ScalarVariable>`" layout maps poorly onto serde enums. Writing is equally hand-made,
 //! so attribute order, float formatting and escaping are fully under our control and the output
@@ -476,8 +479,7 @@ impl ModelDescription {
 
     /// Parses a `modelDescription.xml` document.
     pub fn from_xml(xml: &str) -> Result<Self, Error> {
-        let root = dom::parse(xml)?;
-        read::model_description(&root)
+        read::from_xml(xml)
     }
 
     /// Reads and parses a file. Accepts UTF-8 (with or without BOM), UTF-16 with BOM and
@@ -486,12 +488,17 @@ impl ModelDescription {
     pub fn from_file(path: &Path) -> Result<Self, Error> {
         let bytes = std::fs::read(path)
             .map_err(|e| Error::nowhere(format!("cannot read {}: {e}", path.display())))?;
-        let text = dom::decode_bytes(&bytes)
-            .map_err(|e| Error::nowhere(format!("{} (in {})", e, path.display())))?;
-        Self::from_xml(&text).map_err(|e| Error {
+        Self::from_bytes(bytes).map_err(|e| Error {
             line: e.line,
             message: format!("{} (in {})", e.message, path.display()),
         })
+    }
+
+    /// Decodes (as [`from_file`](Self::from_file) does) and parses the bytes of a file.
+    /// UTF-8 is parsed in place, without a copy.
+    pub fn from_bytes(bytes: Vec<u8>) -> Result<Self, Error> {
+        let text = dom::decode_bytes(bytes).map_err(Error::nowhere)?;
+        Self::from_xml(&text)
     }
 
     /// A GUID derived from the content: SHA-256 of [`to_xml`](Self::to_xml) with `guid` set to
