@@ -7,6 +7,10 @@
 //!   warning the FMU logged just before it reaches stderr.
 //! - In a sweep, only the runs whose FMU crashed are `failed` (with the signal), and the
 //!   others are `ok`: the sweep goes on.
+//! - The worker's prefetch (the values read after each step, sent with its reply): a get
+//!   is served from it only while nothing was sent since (a set, a step, a fatal step, a
+//!   reset make it stale), a worker driven call by call answers exactly as the instance
+//!   in process, and a cached get costs no round trip.
 
 #[path = "support/project_fmus.rs"]
 mod project_fmus;
@@ -19,7 +23,11 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use std::sync::Arc;
+
 use cli::{code, rise_cosim, stderr};
+use cosim::fmi2::{FmiError, LogRecord, LogSink, Status};
+use cosim::isolate::{Slave, WorkerCommand};
 use cosim::results::Results;
 
 fn s(p: &Path) -> &str {
@@ -228,4 +236,184 @@ final_x = "final(crash.x)"
             }
         }
     }
+}
+
+/// The fake FMU (`support/fake_fmu.c`) as `fake`, in process or in a worker that
+/// prefetches x, fatal_trigger (Real 0, 2), n (Integer 0) and flag (Boolean 0).
+fn fake_slave(fmu: &Path, isolate: bool) -> Slave {
+    let system = cosim::System::from_fmu(fmu).expect("load the fake FMU");
+    let quiet: LogSink = Arc::new(|_: &LogRecord<'_>| {});
+    let command = WorkerCommand::new(env!("CARGO_BIN_EXE_rise-cosim"), ["__worker"]);
+    let mut slave = Slave::instantiate(
+        &system.components()[0].fmu,
+        "fake",
+        false,
+        quiet,
+        None,
+        isolate.then_some(&command),
+    )
+    .expect("instantiate");
+    slave.set_prefetch(&[0, 2], &[0], &[0]);
+    slave
+}
+
+fn round_trips(slave: &Slave) -> u64 {
+    match slave {
+        Slave::Worker(w) => w.round_trips(),
+        Slave::Local(_) => 0,
+    }
+}
+
+/// Each call's outcome, as text: values bit for bit, or the error.
+fn reals(slave: &mut Slave, vrs: &[u32]) -> String {
+    let mut v = vec![0.0; vrs.len()];
+    match slave.get_real(vrs, &mut v) {
+        Ok(st) => format!(
+            "{st:?} {:?}",
+            v.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        ),
+        Err(e) => format!("error: {e}"),
+    }
+}
+
+fn integers(slave: &mut Slave, vrs: &[u32]) -> String {
+    let mut v = vec![0; vrs.len()];
+    match slave.get_integer(vrs, &mut v) {
+        Ok(st) => format!("{st:?} {v:?}"),
+        Err(e) => format!("error: {e}"),
+    }
+}
+
+fn booleans(slave: &mut Slave, vrs: &[u32]) -> String {
+    let mut v = vec![false; vrs.len()];
+    match slave.get_boolean(vrs, &mut v) {
+        Ok(st) => format!("{st:?} {v:?}"),
+        Err(e) => format!("error: {e}"),
+    }
+}
+
+fn status(r: Result<Status, FmiError>) -> String {
+    match r {
+        Ok(st) => format!("{st:?}"),
+        Err(e) => format!("error: {e}"),
+    }
+}
+
+/// Drives `slave` through steps, sets between a step and a get, a get outside the
+/// prefetch list, a fatal step and a reset; returns every outcome and, after each,
+/// the worker's round trips so far.
+fn script(slave: &mut Slave) -> (Vec<String>, Vec<u64>) {
+    let mut log = Vec::new();
+    let mut trips = Vec::new();
+    macro_rules! call {
+        ($e:expr) => {{
+            let outcome = $e;
+            log.push(outcome);
+            trips.push(round_trips(slave));
+        }};
+    }
+    call!(status(slave.setup_experiment(None, 0.0, Some(10.0))));
+    call!(status(slave.enter_initialization_mode()));
+    call!(status(slave.exit_initialization_mode()));
+    call!(reals(slave, &[0])); // 3: before any step: asked for
+    call!(status(slave.do_step(0.0, 0.5, true))); // 4: the step, with the prefetch
+    call!(reals(slave, &[0, 2])); // 5..=7: from the prefetch
+    call!(integers(slave, &[0]));
+    call!(booleans(slave, &[0]));
+    // A set between the step and the get: the get sees the new value.
+    call!(status(slave.set_real(&[2], &[5.0]))); // 8: deferred
+    call!(reals(slave, &[2])); // 9: with the set and a new prefetch
+    call!(reals(slave, &[0, 2])); // 10, 11: from that prefetch
+    call!(integers(slave, &[0]));
+    call!(reals(slave, &[1])); // 12: k is not prefetched: asked for
+    call!(reals(slave, &[2, 0]));
+    call!(status(slave.do_step(0.5, 0.5, true)));
+    call!(reals(slave, &[0]));
+    call!(integers(slave, &[0]));
+    // The same value set again still goes to the FMU before the get.
+    call!(status(slave.set_real(&[2], &[7.0])));
+    call!(status(slave.set_real(&[2], &[5.0])));
+    call!(reals(slave, &[2]));
+    // A fatal step: nothing from before it is served.
+    call!(status(slave.set_real(&[2], &[666.0])));
+    call!(status(slave.do_step(1.0, 0.5, true)));
+    call!(reals(slave, &[0]));
+    call!(integers(slave, &[0]));
+    (log, trips)
+}
+
+#[test]
+fn the_prefetch_serves_only_values_read_since_the_last_call() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let fmu = support::fake_fmu(dir.path());
+    let (local, _) = script(&mut fake_slave(&fmu, false));
+    let mut worker = fake_slave(&fmu, true);
+    let (isolated, trips) = script(&mut worker);
+    assert_eq!(
+        local, isolated,
+        "the worker answered otherwise than in process"
+    );
+    // The fresh value after the set, and the stale-free step after it.
+    assert_eq!(local[9], format!("Ok {:?}", [5.0f64.to_bits()]));
+    assert_eq!(local[16], "Ok [2]");
+    assert!(local[22].starts_with("error: "), "{}", local[22]);
+    // Round trips: the step's reply carried the values, the gets after it cost none; the
+    // get after a set costs one (the set travels with it) and serves the next gets.
+    let trip = |i: usize| trips[i] - trips[i - 1];
+    assert_eq!(trip(3), 1, "{trips:?}");
+    assert_eq!(trip(4), 1, "{trips:?}");
+    assert_eq!((trip(5), trip(6), trip(7)), (0, 0, 0), "{trips:?}");
+    assert_eq!(trip(8), 0, "{trips:?}");
+    assert_eq!(trip(9), 1, "{trips:?}");
+    assert_eq!((trip(10), trip(11)), (0, 0), "{trips:?}");
+    assert_eq!(trip(12), 1, "{trips:?}");
+    // fmi2Reset: the values read before it are not served after it.
+    let reset_script = |slave: &mut Slave| {
+        vec![
+            status(slave.setup_experiment(None, 0.0, Some(10.0))),
+            status(slave.enter_initialization_mode()),
+            status(slave.exit_initialization_mode()),
+            status(slave.do_step(0.0, 0.5, true)),
+            reals(slave, &[0]),
+            status(slave.reset()),
+            reals(slave, &[0]),
+        ]
+    };
+    let local = reset_script(&mut fake_slave(&fmu, false));
+    assert_eq!(local, reset_script(&mut fake_slave(&fmu, true)));
+    assert_eq!(local[4], format!("Ok {:?}", [0.5f64.to_bits()]));
+    assert_eq!(local[6], format!("Ok {:?}", [0.0f64.to_bits()]));
+}
+
+#[test]
+fn a_worker_that_dies_in_a_step_serves_nothing_from_before_it() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let fmu = support::fake_fmu(dir.path());
+    let mut worker = fake_slave(&fmu, true);
+    worker
+        .setup_experiment(None, 0.0, Some(10.0))
+        .expect("setup");
+    // crash_time (Real 4) = 0.5, crash_mode (Integer 2) = 1: a segfault from t = 0.5.
+    worker.set_real(&[4], &[0.5]).expect("set");
+    worker.set_integer(&[2], &[1]).expect("set");
+    worker.enter_initialization_mode().expect("enter");
+    worker.exit_initialization_mode().expect("exit");
+    worker.do_step(0.0, 0.5, true).expect("the first step");
+    assert_eq!(
+        reals(&mut worker, &[0]),
+        format!("Ok {:?}", [0.5f64.to_bits()])
+    );
+    let e = worker.do_step(0.5, 0.5, true).expect_err("the crash");
+    assert!(
+        e.to_string()
+            .starts_with("instance `fake` died in fmi2DoStep: its worker process was killed by signal 11 (SIGSEGV"),
+        "{e}"
+    );
+    let after = reals(&mut worker, &[0]);
+    assert!(
+        after.starts_with(
+            "error: instance `fake` died in fmi2GetReal: its worker process was killed by signal 11"
+        ),
+        "{after}"
+    );
 }

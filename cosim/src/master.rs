@@ -101,7 +101,7 @@ use crate::error::Error;
 use crate::fmi2::{self, CallTrace, FmiError, LogSink, Status, StatusKind};
 use crate::isolate::{Slave, WorkerCommand};
 pub use crate::order::dependency_levels;
-use crate::plan::{self, RecordGroup, Transfer};
+use crate::plan::{self, Prefetch, RecordGroup, Transfer};
 use crate::results::{RowSink, Shortest};
 use crate::system::{Binding, System, Value, VarRef};
 
@@ -309,6 +309,10 @@ pub struct Master {
     value_references: Vec<Vec<u32>>,
     /// When set, the run stops at the next communication point ([`Master::set_stop_flag`]).
     stop: Option<Arc<AtomicBool>>,
+    /// Per component, what its worker prefetches after each step.
+    prefetch: Vec<Prefetch>,
+    /// The instances run in worker processes ([`Options::isolate`]).
+    workers: bool,
 }
 
 impl std::fmt::Debug for Master {
@@ -349,16 +353,19 @@ impl Master {
         for &j in &string_columns {
             row[j + 1] = f64::NAN;
         }
+        let prefetch = plan::prefetch(system.components().len(), &transfers, &records);
         let mut instances = Vec::with_capacity(system.components().len());
-        for c in system.components() {
-            instances.push(Slave::instantiate(
+        for (c, p) in system.components().iter().zip(&prefetch) {
+            let mut inst = Slave::instantiate(
                 &c.fmu,
                 &c.name,
                 options.fmu_logging,
                 options.log_sink.clone(),
                 options.call_trace.clone(),
                 options.isolate.as_ref(),
-            )?);
+            )?;
+            inst.set_prefetch(&p.reals, &p.integers, &p.booleans);
+            instances.push(inst);
         }
         Ok(Master {
             instances,
@@ -396,6 +403,8 @@ impl Master {
                 })
                 .collect(),
             stop: None,
+            prefetch,
+            workers: options.isolate.is_some(),
         })
     }
 
@@ -481,6 +490,9 @@ impl Master {
                     self.call_trace.clone(),
                     self.isolate.as_ref(),
                 )?;
+                if let Some(p) = self.prefetch.get(i) {
+                    inst.set_prefetch(&p.reals, &p.integers, &p.booleans);
+                }
             }
         }
         Ok(())
@@ -529,6 +541,9 @@ impl Master {
                 return Ok((k + 1, Some(end)));
             }
             self.exchange().map_err(sim(Some(t_next)))?;
+            if self.workers {
+                self.flush_workers().map_err(sim(Some(t_next)))?;
+            }
             self.record(t_next, sink, rows)?;
             if k & 0xff == 0xff {
                 progress(k + 1, n);
@@ -579,6 +594,9 @@ impl Master {
     /// `fmi2DoStep` of every component from `t` over `h`, in system order; `Some` when an
     /// FMU ended the simulation (the earliest end when several did).
     fn step_all(&mut self, t: f64, h: f64) -> Result<Option<EndedByFmu>, Error> {
+        if self.workers && self.algorithm == Algorithm::Jacobi {
+            return self.step_all_concurrently(t, h);
+        }
         let mut ended: Option<EndedByFmu> = None;
         for inst in &mut self.instances {
             if let Some(end) = step(inst, t, h).map_err(sim(Some(t)))?
@@ -588,6 +606,67 @@ impl Master {
             }
         }
         Ok(ended)
+    }
+
+    /// [`Master::step_all`] for Jacobi with workers: every worker is sent its
+    /// `fmi2DoStep` before any reply is awaited, so they step at the same time (the
+    /// components' steps depend on nothing but their own inputs, set before). The
+    /// outcomes are then taken in system order, and the first failure is reported, as
+    /// in sequence; every reply is read even so, so that no worker is left with one
+    /// pending.
+    fn step_all_concurrently(&mut self, t: f64, h: f64) -> Result<Option<EndedByFmu>, Error> {
+        for inst in &mut self.instances {
+            if let Slave::Worker(w) = inst {
+                w.start_do_step(t, h, true);
+            }
+        }
+        let mut ended: Option<EndedByFmu> = None;
+        let mut failure: Option<FmiError> = None;
+        for inst in &mut self.instances {
+            let outcome = match inst {
+                Slave::Worker(w) => {
+                    let status = w.finish_do_step();
+                    if failure.is_some() {
+                        continue;
+                    }
+                    status
+                }
+                // An instance in process steps in its turn, unless one before it failed.
+                Slave::Local(_) if failure.is_some() => continue,
+                Slave::Local(i) => i.do_step(t, h, true),
+            };
+            match step_outcome(inst, t, h, outcome) {
+                Ok(Some(end)) if ended.as_ref().is_none_or(|e| end.time < e.time) => {
+                    ended = Some(end);
+                }
+                Ok(_) => {}
+                Err(e) => failure = Some(e),
+            }
+        }
+        match failure {
+            Some(e) => Err(sim(Some(t))(e)),
+            None => Ok(ended),
+        }
+    }
+
+    /// Sends every worker's deferred sets (with a prefetch of what is read next) before
+    /// waiting for any of them, so that the workers run them at the same time; the first
+    /// failure in system order is reported, after every reply is read.
+    fn flush_workers(&mut self) -> Result<(), FmiError> {
+        for inst in &mut self.instances {
+            if let Slave::Worker(w) = inst {
+                w.start_flush();
+            }
+        }
+        let mut failure = None;
+        for inst in &mut self.instances {
+            if let Slave::Worker(w) = inst
+                && let Err(e) = w.finish_flush()
+            {
+                failure.get_or_insert(e);
+            }
+        }
+        failure.map_or(Ok(()), Err)
     }
 
     fn terminate_all(&mut self, time: f64) -> Result<(), Error> {
@@ -683,7 +762,18 @@ impl Master {
 /// asynchronous step, which this master never asks for) is refused with its reason after
 /// fmi2CancelStep.
 fn step(inst: &mut Slave, t: f64, h: f64) -> Result<Option<EndedByFmu>, FmiError> {
-    match inst.do_step(t, h, true) {
+    let outcome = inst.do_step(t, h, true);
+    step_outcome(inst, t, h, outcome)
+}
+
+/// [`step`] after `fmi2DoStep` returned `outcome`.
+fn step_outcome(
+    inst: &mut Slave,
+    t: f64,
+    h: f64,
+    outcome: Result<Status, FmiError>,
+) -> Result<Option<EndedByFmu>, FmiError> {
+    match outcome {
         Ok(Status::Pending) => {
             let _ = inst.cancel_step();
             Err(FmiError {

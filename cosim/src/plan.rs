@@ -119,6 +119,46 @@ pub(crate) fn transfers(system: &System, levels: &[usize]) -> Vec<Transfer> {
         .collect()
 }
 
+/// The value references of one component that the master reads after each step (its
+/// outputs that the exchange reads, its recorded columns), per type: what a worker
+/// prefetches ([`Slave::set_prefetch`]). Strings are not prefetched.
+#[derive(Debug, Default, Clone, PartialEq)]
+pub(crate) struct Prefetch {
+    pub reals: Vec<u32>,
+    pub integers: Vec<u32>,
+    pub booleans: Vec<u32>,
+}
+
+impl Prefetch {
+    fn add(&mut self, buffer: &Buffer, vrs: &[u32]) {
+        let list = match buffer {
+            Buffer::Real(_) => &mut self.reals,
+            Buffer::Integer(_) => &mut self.integers,
+            Buffer::Boolean(_) => &mut self.booleans,
+            Buffer::String(_) => return,
+        };
+        list.extend_from_slice(vrs);
+        list.sort_unstable();
+        list.dedup();
+    }
+}
+
+/// Per component (of `components`), what a worker prefetches for `transfers` and `records`.
+pub(crate) fn prefetch(
+    components: usize,
+    transfers: &[Transfer],
+    records: &[RecordGroup],
+) -> Vec<Prefetch> {
+    let mut out = vec![Prefetch::default(); components];
+    for t in transfers {
+        out[t.src].add(&t.buffer, &t.src_vrs);
+    }
+    for g in records {
+        out[g.component].add(&g.buffer, &g.vrs);
+    }
+    out
+}
+
 /// The recorded columns of one component and one base type.
 #[derive(Debug)]
 pub(crate) struct RecordGroup {

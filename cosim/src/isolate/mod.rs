@@ -21,9 +21,28 @@
 //! first failure; the reply carries the last call's status and values, or the failing
 //! call's [`FmiError`](crate::fmi2::FmiError). `fmi2Set*` calls made by the master's
 //! exchange return nothing the master needs at once, so they are deferred and travel with
-//! the next call that returns something (a get or `fmi2DoStep`): a step costs one round
-//! trip per call that returns values, and none per set. The FMU's log messages and the
-//! call trace are sent as they happen, ahead of the reply, and reach the master's
+//! the next call that returns something (a get or `fmi2DoStep`), and cost no round trip
+//! of their own.
+//!
+//! The master registers, once, the value references it reads from an instance after
+//! each step: its exchange's outputs and its recorded columns
+//! ([`Slave::set_prefetch`]). The worker then reads them at the end of each successful
+//! `fmi2DoStep` and of each batch of deferred sets sent between two steps
+//! (`wire::op::PREFETCH`), and sends their values in a frame that follows the batch's
+//! reply (so a crash in those gets is not taken for a crash in the call before). The
+//! proxy serves the master's gets of them from that copy for as long as nothing else has
+//! been sent or deferred: any call, a set included (an output may depend on an input
+//! directly), makes it stale, and so does a failed step. A get that the copy cannot serve
+//! goes to the worker; between two steps it carries a new prefetch. With the Jacobi
+//! algorithm the master sends every worker its `fmi2DoStep`, and later its deferred sets,
+//! before it waits for any reply, so the workers run them concurrently. A Gauss–Seidel
+//! step of the closed loop thus costs four round trips (each FMU's `fmi2DoStep`, the
+//! controller's `u` after its inputs are set, the plant's recorded columns after its input
+//! is set), and a Jacobi step two waits, each for two round trips that overlap. Strings
+//! are not prefetched. An FMU sees the same calls as in process, in the same order, plus
+//! these gets; with a call trace they are traced as the FMU receives them.
+//!
+//! The FMU's log messages and the call trace are sent as they happen, ahead of the reply, and reach the master's
 //! [`LogSink`](crate::fmi2::LogSink) and [`CallTrace`](crate::fmi2::CallTrace) in order,
 //! so warnings print as they do in process; a message logged just before a crash arrives
 //! too.
@@ -157,6 +176,15 @@ impl Slave {
         match self {
             Slave::Local(_) => Ok(()),
             Slave::Worker(w) => w.flush(),
+        }
+    }
+
+    /// The value references of each type the master reads after every `fmi2DoStep`, so
+    /// that a worker sends their values with its reply
+    /// ([`WorkerInstance::set_prefetch`]); nothing to do in process.
+    pub fn set_prefetch(&mut self, reals: &[u32], integers: &[u32], booleans: &[u32]) {
+        if let Slave::Worker(w) = self {
+            w.set_prefetch(reals, integers, booleans);
         }
     }
 

@@ -39,6 +39,57 @@ pub struct WorkerInstance {
     trace: Option<CallTrace>,
     /// How the worker ended, once it has.
     dead: Option<String>,
+    /// The values the master reads after each step, fetched with it
+    /// ([`WorkerInstance::set_prefetch`]).
+    prefetch: Option<Box<Prefetch>>,
+    /// The batch in `send` ends with [`op::PREFETCH`]: a `PREFETCHED` frame follows its
+    /// reply.
+    prefetching: bool,
+    /// The last fmi2DoStep returned fmi2OK or fmi2Warning, and no call but sets and gets
+    /// came since: a get that the cache cannot serve fetches the whole prefetch list.
+    stepping: bool,
+    /// A batch sent by [`WorkerInstance::start_do_step`] or
+    /// [`WorkerInstance::start_flush`] whose reply is still to be read: its function and
+    /// the deferred call sent with it, or the failure of sending it.
+    in_flight: Option<Result<(&'static str, Option<&'static str>), FmiError>>,
+    /// Batches sent.
+    round_trips: u64,
+}
+
+/// The values of the value references that the master reads after each step (its
+/// exchange's outputs and its recorded columns), read by the worker at the end of a batch
+/// ([`op::PREFETCH`]) and served from here while nothing else has been sent to the worker.
+#[derive(Debug)]
+struct Prefetch {
+    /// Sorted, without duplicates.
+    real_vrs: Vec<u32>,
+    integer_vrs: Vec<u32>,
+    boolean_vrs: Vec<u32>,
+    /// The encoded `op::PREFETCH` call.
+    call: Vec<u8>,
+    reals: Vec<f64>,
+    integers: Vec<i32>,
+    booleans: Vec<bool>,
+    /// The worst status of the worker's gets.
+    status: Status,
+    /// The values are what the FMU returns now: they were read at the end of the last
+    /// batch, and no call has been sent (or deferred) since.
+    valid: bool,
+    /// A get of the list failed (the FMU logged why): no more prefetching until
+    /// fmi2Reset, so the master's own gets meet the failure.
+    failed: bool,
+}
+
+/// Fills `out` with the values of `vrs` from `keys` (sorted) and `values`; false if one is
+/// missing.
+fn lookup<T: Copy>(keys: &[u32], values: &[T], vrs: &[u32], out: &mut [T]) -> bool {
+    for (o, vr) in out.iter_mut().zip(vrs) {
+        match keys.binary_search(vr).ok().and_then(|i| values.get(i)) {
+            Some(&v) => *o = v,
+            None => return false,
+        }
+    }
+    true
 }
 
 impl std::fmt::Debug for WorkerInstance {
@@ -104,6 +155,11 @@ impl WorkerInstance {
             log_sink,
             trace,
             dead: None,
+            prefetch: None,
+            prefetching: false,
+            stepping: false,
+            in_flight: None,
+            round_trips: 0,
         };
         wire::begin(&mut w.send, wire::INSTANTIATE);
         wire::put_bytes(&mut w.send, library.as_os_str().as_bytes());
@@ -155,6 +211,52 @@ impl WorkerInstance {
     /// The worker's process id.
     pub fn pid(&self) -> u32 {
         self.child.id()
+    }
+
+    /// The batches of calls sent to the worker so far: each is one round trip (or, for
+    /// [`WorkerInstance::start_do_step`], one that overlaps with others).
+    pub fn round_trips(&self) -> u64 {
+        self.round_trips
+    }
+
+    /// The value references of each type that the master reads after every
+    /// `fmi2DoStep` (the outputs its exchange reads and the recorded columns; Strings are
+    /// not prefetched). From now on the worker reads them at the end of each
+    /// `fmi2DoStep` that returns fmi2OK or fmi2Warning, and of each batch of deferred
+    /// sets sent between two steps, and sends them with its reply; a get of some of them
+    /// is then served here, without a round trip, as long as no other call has been made
+    /// (any call, a set included, makes the values stale: an output may depend on an input
+    /// directly). Empty lists: no prefetching.
+    pub fn set_prefetch(&mut self, reals: &[u32], integers: &[u32], booleans: &[u32]) {
+        let sorted = |vrs: &[u32]| {
+            let mut v = vrs.to_vec();
+            v.sort_unstable();
+            v.dedup();
+            v
+        };
+        let (real_vrs, integer_vrs, boolean_vrs) =
+            (sorted(reals), sorted(integers), sorted(booleans));
+        if real_vrs.is_empty() && integer_vrs.is_empty() && boolean_vrs.is_empty() {
+            self.prefetch = None;
+            return;
+        }
+        let mut call = Vec::new();
+        wire::put_u8(&mut call, op::PREFETCH);
+        wire::put_u32s(&mut call, &real_vrs);
+        wire::put_u32s(&mut call, &integer_vrs);
+        wire::put_u32s(&mut call, &boolean_vrs);
+        self.prefetch = Some(Box::new(Prefetch {
+            reals: vec![0.0; real_vrs.len()],
+            integers: vec![0; integer_vrs.len()],
+            booleans: vec![false; boolean_vrs.len()],
+            real_vrs,
+            integer_vrs,
+            boolean_vrs,
+            call,
+            status: Status::Ok,
+            valid: false,
+            failed: false,
+        }));
     }
 
     /// Reads the next frame into `recv`: `Ok(None)` after forwarding a log message or a
@@ -239,14 +341,37 @@ impl WorkerInstance {
         }
     }
 
-    /// Appends a call to the batch.
+    /// Appends a call to the batch; the prefetched values are stale from now on.
     fn push_op(&mut self, code: u8) {
+        debug_assert!(
+            self.in_flight.is_none(),
+            "a call while a batch is in flight"
+        );
+        if let Some(p) = self.prefetch.as_deref_mut() {
+            p.valid = false;
+        }
+        self.begin_call();
+        wire::put_u8(&mut self.send, code);
+    }
+
+    fn begin_call(&mut self) {
         if self.pending == 0 {
             wire::begin(&mut self.send, wire::BATCH);
             wire::put_u32(&mut self.send, 0);
         }
         self.pending += 1;
-        wire::put_u8(&mut self.send, code);
+    }
+
+    /// Ends the batch with the prefetch, if there is one to make.
+    fn push_prefetch(&mut self) {
+        if self.prefetch.as_deref().is_none_or(|p| p.failed) {
+            return;
+        }
+        self.begin_call();
+        if let Some(p) = self.prefetch.as_deref() {
+            self.send.extend_from_slice(&p.call);
+        }
+        self.prefetching = true;
     }
 
     /// Marks the call just pushed as deferred (sent with the next round trip).
@@ -257,9 +382,17 @@ impl WorkerInstance {
     /// Sends the batch and waits for its reply: the last call's status, with its values
     /// from `recv[2..]`, or the failure of the first call that failed.
     fn round_trip(&mut self, function: &'static str) -> Result<Status, FmiError> {
+        let along = self.send_batch(function)?;
+        self.receive(function, along)
+    }
+
+    /// Sends the batch, whose reply [`WorkerInstance::receive`] reads; the deferred call
+    /// sent with `function`, if any.
+    fn send_batch(&mut self, function: &'static str) -> Result<Option<&'static str>, FmiError> {
         let along = self.deferred.take().filter(|_| self.pending > 1);
         if let Some(cause) = self.dead.clone() {
             self.pending = 0;
+            self.prefetching = false;
             return Err(FmiError {
                 instance: self.name.clone(),
                 function,
@@ -270,15 +403,34 @@ impl WorkerInstance {
         self.send[5..9].copy_from_slice(&n.to_le_bytes());
         wire::end(&mut self.send);
         if self.writer.write_all(&self.send).is_err() {
+            self.prefetching = false;
             return Err(self.gone_error(function, along, Gone::Closed));
         }
+        self.round_trips += 1;
+        Ok(along)
+    }
+
+    /// Waits for the reply to the batch sent: as [`WorkerInstance::round_trip`]. A batch
+    /// that ended with the prefetch has its values read too; a worker that died or broke
+    /// the protocol while reading them fails the next call.
+    fn receive(
+        &mut self,
+        function: &'static str,
+        along: Option<&'static str>,
+    ) -> Result<Status, FmiError> {
+        let prefetching = std::mem::take(&mut self.prefetching);
         loop {
             match self.next_frame() {
                 Ok(None) => {}
                 Ok(Some(wire::DONE)) => {
                     let raw = self.recv.get(1).copied().unwrap_or(u8::MAX);
                     return match Status::from_raw(i32::from(raw)) {
-                        Some(status) => Ok(status),
+                        Some(status) => {
+                            if prefetching {
+                                self.read_prefetched();
+                            }
+                            Ok(status)
+                        }
                         None => Err(self.gone_error(
                             function,
                             along,
@@ -302,6 +454,87 @@ impl WorkerInstance {
                 Err(gone) => return Err(self.gone_error(function, along, gone)),
             }
         }
+    }
+
+    /// Reads the `PREFETCHED` frame that follows a batch's `DONE` into the cache.
+    fn read_prefetched(&mut self) {
+        let outcome = loop {
+            match self.next_frame() {
+                Ok(None) => {}
+                Ok(Some(wire::PREFETCHED)) => break self.fill_cache(),
+                Ok(Some(_)) => break Err(Gone::Malformed(Malformed("an unknown reply"))),
+                Err(gone) => break Err(gone),
+            }
+        };
+        match outcome {
+            Ok(()) => {}
+            // Remembered: the next call fails with it.
+            Err(Gone::Closed) => drop(self.reap()),
+            Err(Gone::Malformed(m)) => drop(self.kill(&m.to_string())),
+        }
+    }
+
+    fn fill_cache(&mut self) -> Result<(), Gone> {
+        let Some(p) = self.prefetch.as_deref_mut() else {
+            return Err(Gone::Malformed(Malformed("values that were not asked for")));
+        };
+        let mut r = Reader::new(&self.recv[1..]);
+        match r.u8()? {
+            // Not read: the call before did not leave the FMU readable.
+            0 => {}
+            1 => {
+                p.status =
+                    Status::from_raw(i32::from(r.u8()?)).ok_or(Malformed("an unknown status"))?;
+                r.f64s_into(&mut p.reals)?;
+                r.i32s_into(&mut p.integers)?;
+                r.bools_into(&mut p.booleans)?;
+                if p.reals.len() != p.real_vrs.len()
+                    || p.integers.len() != p.integer_vrs.len()
+                    || p.booleans.len() != p.boolean_vrs.len()
+                {
+                    return Err(Gone::Malformed(Malformed(
+                        "a prefetch with another number of values",
+                    )));
+                }
+                p.valid = true;
+            }
+            2 => p.failed = true,
+            _ => return Err(Gone::Malformed(Malformed("an unknown prefetch outcome"))),
+        }
+        Ok(())
+    }
+
+    /// Serves a get of `vrs` from the prefetched values (`pick` chooses the type's list
+    /// and values): `Some(status)` when served. When the values are stale but the
+    /// instance is stepping and the list holds every one of `vrs`, the deferred sets are
+    /// sent with a new prefetch first (one round trip, which serves the gets that follow
+    /// too). `None`: the caller asks the worker for `vrs` alone.
+    fn cached<T: Copy>(
+        &mut self,
+        function: &'static str,
+        vrs: &[u32],
+        out: &mut [T],
+        pick: fn(&Prefetch) -> (&[u32], &[T]),
+    ) -> Result<Option<Status>, FmiError> {
+        let Some(p) = self.prefetch.as_deref() else {
+            return Ok(None);
+        };
+        if vrs.is_empty() {
+            return Ok(None);
+        }
+        let (keys, values) = pick(p);
+        if p.valid {
+            return Ok(lookup(keys, values, vrs, out).then_some(p.status));
+        }
+        if !self.stepping || p.failed || !vrs.iter().all(|vr| keys.binary_search(vr).is_ok()) {
+            return Ok(None);
+        }
+        self.push_prefetch();
+        self.round_trip(function)?;
+        Ok(self.prefetch.as_deref().and_then(|p| {
+            let (keys, values) = pick(p);
+            (p.valid && lookup(keys, values, vrs, out)).then_some(p.status)
+        }))
     }
 
     /// The reply's values, after the status byte.
@@ -332,13 +565,33 @@ impl WorkerInstance {
 
     /// Sends the deferred calls, if any, and waits for their outcome.
     pub fn flush(&mut self) -> Result<(), FmiError> {
-        match self.deferred {
-            Some(function) if self.pending > 0 => self.round_trip(function).map(drop),
-            _ => Ok(()),
+        self.start_flush();
+        self.finish_flush()
+    }
+
+    /// Sends the deferred calls, if any (with the prefetch, between two steps), without
+    /// waiting for their outcome: [`WorkerInstance::finish_flush`] waits. No other call
+    /// may come in between.
+    pub fn start_flush(&mut self) {
+        if let Some(function) = self.deferred.filter(|_| self.pending > 0) {
+            if self.stepping {
+                self.push_prefetch();
+            }
+            self.in_flight = Some(self.send_batch(function).map(|along| (function, along)));
+        }
+    }
+
+    /// Waits for the outcome of [`WorkerInstance::start_flush`].
+    pub fn finish_flush(&mut self) -> Result<(), FmiError> {
+        match self.in_flight.take() {
+            None => Ok(()),
+            Some(Ok((function, along))) => self.receive(function, along).map(drop),
+            Some(Err(e)) => Err(e),
         }
     }
 
     fn simple(&mut self, code: u8, function: &'static str) -> Result<Status, FmiError> {
+        self.stepping = false;
         self.push_op(code);
         self.round_trip(function)
     }
@@ -350,6 +603,7 @@ impl WorkerInstance {
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Result<Status, FmiError> {
+        self.stepping = false;
         self.push_op(op::SETUP_EXPERIMENT);
         wire::put_u8(&mut self.send, u8::from(tolerance.is_some()));
         wire::put_f64(&mut self.send, tolerance.unwrap_or(0.0));
@@ -376,7 +630,11 @@ impl WorkerInstance {
 
     /// `fmi2Reset`.
     pub fn reset(&mut self) -> Result<Status, FmiError> {
-        self.simple(op::RESET, "fmi2Reset")
+        let status = self.simple(op::RESET, "fmi2Reset")?;
+        if let Some(p) = self.prefetch.as_deref_mut() {
+            p.failed = false;
+        }
+        Ok(status)
     }
 
     /// `fmi2CancelStep`.
@@ -391,11 +649,44 @@ impl WorkerInstance {
         step_size: f64,
         no_set_fmu_state_prior: bool,
     ) -> Result<Status, FmiError> {
+        self.start_do_step(current_time, step_size, no_set_fmu_state_prior);
+        self.finish_do_step()
+    }
+
+    /// `fmi2DoStep` (with the prefetch) sent without waiting for its outcome, so that
+    /// other workers may step meanwhile: [`WorkerInstance::finish_do_step`] waits. No
+    /// other call may come in between.
+    pub fn start_do_step(
+        &mut self,
+        current_time: f64,
+        step_size: f64,
+        no_set_fmu_state_prior: bool,
+    ) {
+        const F: &str = "fmi2DoStep";
+        self.stepping = false;
         self.push_op(op::DO_STEP);
         wire::put_f64(&mut self.send, current_time);
         wire::put_f64(&mut self.send, step_size);
         wire::put_u8(&mut self.send, u8::from(no_set_fmu_state_prior));
-        self.round_trip("fmi2DoStep")
+        self.push_prefetch();
+        self.in_flight = Some(self.send_batch(F).map(|along| (F, along)));
+    }
+
+    /// The outcome of [`WorkerInstance::start_do_step`].
+    pub fn finish_do_step(&mut self) -> Result<Status, FmiError> {
+        let outcome = match self.in_flight.take() {
+            Some(Ok((function, along))) => self.receive(function, along),
+            Some(Err(e)) => Err(e),
+            None => Err(FmiError {
+                instance: self.name.clone(),
+                function: "fmi2DoStep",
+                kind: FmiErrorKind::Worker {
+                    message: "no fmi2DoStep was started".to_owned(),
+                },
+            }),
+        };
+        self.stepping = matches!(outcome, Ok(Status::Ok | Status::Warning));
+        outcome
     }
 
     /// `fmi2SetReal`, deferred: its failure is reported by the next call that waits.
@@ -457,6 +748,10 @@ impl WorkerInstance {
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<Status, FmiError> {
         const F: &str = "fmi2GetReal";
         self.same_len(F, vrs.len(), values.len())?;
+        let pick: fn(&Prefetch) -> (&[u32], &[f64]) = |p| (&p.real_vrs, &p.reals);
+        if let Some(status) = self.cached(F, vrs, values, pick)? {
+            return Ok(status);
+        }
         self.push_op(op::GET_REAL);
         wire::put_u32s(&mut self.send, vrs);
         let status = self.round_trip(F)?;
@@ -478,6 +773,10 @@ impl WorkerInstance {
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<Status, FmiError> {
         const F: &str = "fmi2GetInteger";
         self.same_len(F, vrs.len(), values.len())?;
+        let pick: fn(&Prefetch) -> (&[u32], &[i32]) = |p| (&p.integer_vrs, &p.integers);
+        if let Some(status) = self.cached(F, vrs, values, pick)? {
+            return Ok(status);
+        }
         self.push_op(op::GET_INTEGER);
         wire::put_u32s(&mut self.send, vrs);
         let status = self.round_trip(F)?;
@@ -499,6 +798,10 @@ impl WorkerInstance {
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<Status, FmiError> {
         const F: &str = "fmi2GetBoolean";
         self.same_len(F, vrs.len(), values.len())?;
+        let pick: fn(&Prefetch) -> (&[u32], &[bool]) = |p| (&p.boolean_vrs, &p.booleans);
+        if let Some(status) = self.cached(F, vrs, values, pick)? {
+            return Ok(status);
+        }
         self.push_op(op::GET_BOOLEAN);
         wire::put_u32s(&mut self.send, vrs);
         let status = self.round_trip(F)?;

@@ -125,7 +125,7 @@ fn run(stream: UnixStream) -> Result<(), Stop> {
         if r.u8()? != wire::BATCH {
             return Err(Malformed("a message that is not a batch of calls").into());
         }
-        batch(&mut instance, &mut r, &mut reply, &mut scratch)?;
+        batch(&mut instance, &mut r, &mut reply, &mut scratch, &out)?;
         wire::end(&mut reply);
         send(&out, &reply)?;
     }
@@ -141,6 +141,10 @@ struct Scratch {
     integers: Vec<i32>,
     booleans: Vec<bool>,
     strings: Vec<String>,
+    /// The value references of a [`op::PREFETCH`].
+    prefetch_reals: Vec<u32>,
+    prefetch_integers: Vec<u32>,
+    prefetch_booleans: Vec<u32>,
 }
 
 fn status_kind(raw: u8) -> Result<StatusKind, Malformed> {
@@ -154,20 +158,41 @@ fn status_kind(raw: u8) -> Result<StatusKind, Malformed> {
 }
 
 /// Runs the calls of one batch; leaves the reply (without its length) in `reply`: the
-/// last call's status and values, or the first failure.
+/// last call's status and values, or the first failure. A batch that ends with
+/// [`op::PREFETCH`] sends that reply on `out` first and leaves the `PREFETCHED` frame.
 fn batch(
     inst: &mut Instance,
     r: &mut Reader<'_>,
     reply: &mut Vec<u8>,
     s: &mut Scratch,
-) -> Result<(), Malformed> {
+    out: &Out,
+) -> Result<(), Stop> {
     let n = r.u32()?;
     wire::begin(reply, wire::DONE);
     wire::put_u8(reply, Status::Ok.as_raw() as u8);
-    for _ in 0..n {
+    for i in 0..n {
+        let code = r.u8()?;
+        if code == op::PREFETCH {
+            if i + 1 != n {
+                return Err(Malformed("a prefetch that is not the last call of a batch").into());
+            }
+            r.u32s_into(&mut s.prefetch_reals)?;
+            r.u32s_into(&mut s.prefetch_integers)?;
+            r.u32s_into(&mut s.prefetch_booleans)?;
+            if !r.is_empty() {
+                return Err(Malformed("bytes after the last call of a batch").into());
+            }
+            // The outcome of the calls before goes now, so that a crash in the gets below
+            // is not taken for a crash in them.
+            let before = reply[5];
+            wire::end(reply);
+            send(out, reply)?;
+            prefetch(inst, before, reply, s);
+            return Ok(());
+        }
         wire::begin(reply, wire::DONE);
         wire::put_u8(reply, 0);
-        let outcome = match r.u8()? {
+        let outcome = match code {
             op::SETUP_EXPERIMENT => {
                 let (defined, tolerance) = (r.bool()?, r.f64()?);
                 let start = r.f64()?;
@@ -250,7 +275,7 @@ fn batch(
                     Status::Ok
                 })
             }
-            _ => return Err(Malformed("an unknown call")),
+            _ => return Err(Malformed("an unknown call").into()),
         };
         match outcome {
             Ok(status) => reply[5] = status.as_raw() as u8,
@@ -261,9 +286,54 @@ fn batch(
         }
     }
     if !r.is_empty() {
-        return Err(Malformed("bytes after the last call of a batch"));
+        return Err(Malformed("bytes after the last call of a batch").into());
     }
     Ok(())
+}
+
+/// The `PREFETCHED` frame (without its length) in `reply`: the values of the prefetch's
+/// value references, read only when the call before returned fmi2OK or fmi2Warning (raw
+/// status `before`; after fmi2Pending, say, the FMU may not be read).
+fn prefetch(inst: &mut Instance, before: u8, reply: &mut Vec<u8>, s: &mut Scratch) {
+    wire::begin(reply, wire::PREFETCHED);
+    let readable = [Status::Ok, Status::Warning]
+        .iter()
+        .any(|st| st.as_raw() as u8 == before);
+    if !readable {
+        wire::put_u8(reply, 0);
+        return;
+    }
+    s.reals.clear();
+    s.reals.resize(s.prefetch_reals.len(), 0.0);
+    s.integers.clear();
+    s.integers.resize(s.prefetch_integers.len(), 0);
+    s.booleans.clear();
+    s.booleans.resize(s.prefetch_booleans.len(), false);
+    let mut worst = Status::Ok;
+    let mut read = |outcome: Result<Status, FmiError>| match outcome {
+        Ok(st) => {
+            if st == Status::Warning {
+                worst = Status::Warning;
+            }
+            true
+        }
+        Err(_) => false,
+    };
+    // An empty list is not asked for: the gets are exactly those the master would make.
+    let ok = (s.prefetch_reals.is_empty() || read(inst.get_real(&s.prefetch_reals, &mut s.reals)))
+        && (s.prefetch_integers.is_empty()
+            || read(inst.get_integer(&s.prefetch_integers, &mut s.integers)))
+        && (s.prefetch_booleans.is_empty()
+            || read(inst.get_boolean(&s.prefetch_booleans, &mut s.booleans)));
+    if !ok {
+        wire::put_u8(reply, 2);
+        return;
+    }
+    wire::put_u8(reply, 1);
+    wire::put_u8(reply, worst.as_raw() as u8);
+    wire::put_f64s(reply, &s.reals);
+    wire::put_i32s(reply, &s.integers);
+    wire::put_bools(reply, &s.booleans);
 }
 
 /// The reply for a failed call: its function and the error's kind.

@@ -25,6 +25,11 @@ pub(crate) const TRACE: u8 = 4;
 pub(crate) const DONE: u8 = 5;
 /// Worker → master: a call of the batch failed; the error follows.
 pub(crate) const FAILED: u8 = 6;
+/// Worker → master: the values of a batch's [`op::PREFETCH`], in a frame of their own that
+/// follows the batch's `DONE`: a `u8` (0: not read, because the call before it did not
+/// return fmi2OK or fmi2Warning; 1: read; 2: one of the gets failed), then for 1 the gets'
+/// worst status (`u8`) and the Real, Integer and Boolean values.
+pub(crate) const PREFETCHED: u8 = 7;
 
 /// The calls of a batch.
 pub(crate) mod op {
@@ -45,6 +50,11 @@ pub(crate) mod op {
     pub const GET_STRING: u8 = 15;
     pub const GET_BOOLEAN_STATUS: u8 = 16;
     pub const GET_REAL_STATUS: u8 = 17;
+    /// The last call of a batch, if present: after the batch's `DONE` is sent, the worker
+    /// reads the Real, Integer and Boolean value references it carries (three arrays) and
+    /// sends their values as a `PREFETCHED` frame, so the master's next gets need no round
+    /// trip.
+    pub const PREFETCH: u8 = 18;
 }
 
 /// A malformed frame (a bug or a foreign process on the other end).
