@@ -33,19 +33,24 @@
 //! proxy serves the master's gets of them from that copy for as long as nothing else has
 //! been sent or deferred: any call, a set included (an output may depend on an input
 //! directly), makes it stale, and so does a failed step. A get that the copy cannot serve
-//! goes to the worker; between two steps it carries a new prefetch. With the Jacobi
-//! algorithm the master sends every worker its `fmi2DoStep`, and later its deferred sets,
-//! before it waits for any reply, so the workers run them concurrently. A Gauss–Seidel
-//! step of the closed loop thus costs four round trips (each FMU's `fmi2DoStep`, the
+//! goes to the worker; between two steps it carries a new prefetch. Before a row is
+//! recorded, the master sends every worker its deferred sets (with the prefetch) before it
+//! waits for any reply, and with the Jacobi algorithm it does the same with `fmi2DoStep`,
+//! so the workers run them concurrently (the outcomes are still taken, and a failure
+//! reported, in system order; Gauss–Seidel steps one instance after the other). A
+//! Gauss–Seidel step of the closed loop thus costs four round trips (each FMU's `fmi2DoStep`, the
 //! controller's `u` after its inputs are set, the plant's recorded columns after its input
 //! is set), and a Jacobi step two waits, each for two round trips that overlap. Strings
-//! are not prefetched. An FMU sees the same calls as in process, in the same order, plus
-//! these gets; with a call trace they are traced as the FMU receives them.
+//! are not prefetched. An FMU thus receives the calls it receives in process, in the same
+//! order, except that the master's gets of listed values become one get of the whole list
+//! per type at the end of a batch; a call trace shows the calls as the FMU receives them.
+//! Should one of those gets fail, the FMU is not prefetched from again until fmi2Reset,
+//! and the master's own get meets the failure as in process.
 //!
-//! The FMU's log messages and the call trace are sent as they happen, ahead of the reply, and reach the master's
-//! [`LogSink`](crate::fmi2::LogSink) and [`CallTrace`](crate::fmi2::CallTrace) in order,
-//! so warnings print as they do in process; a message logged just before a crash arrives
-//! too.
+//! The FMU's log messages and the call trace are sent as they happen, ahead of the
+//! reply, and reach the master's [`LogSink`](crate::fmi2::LogSink) and
+//! [`CallTrace`](crate::fmi2::CallTrace) in order, so warnings print as they do in
+//! process; a message logged just before a crash arrives too.
 //!
 //! # Death
 //!
