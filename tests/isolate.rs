@@ -105,12 +105,15 @@ fn the_closed_loop_isolated_is_bit_identical_to_in_process() {
 fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal() {
     let dir = tempfile::tempdir().expect("tempdir");
     let fmu = crash_fmu(dir.path());
-    for (mode, cause) in [
-        (1, "was killed by signal 11 (SIGSEGV"),
-        (2, "was killed by signal 6 (SIGABRT"),
-        (3, "exited with status 0 during the call"),
+    // Jacobi sends the workers' fmi2DoStep before it waits for any: the same report.
+    for (mode, cause, algorithm) in [
+        (1, "was killed by signal 11 (SIGSEGV", "gauss-seidel"),
+        (2, "was killed by signal 6 (SIGABRT", "gauss-seidel"),
+        (3, "exited with status 0 during the call", "gauss-seidel"),
+        (1, "was killed by signal 11 (SIGSEGV", "jacobi"),
+        (3, "exited with status 0 during the call", "jacobi"),
     ] {
-        let out = dir.path().join(format!("mode-{mode}.csv"));
+        let out = dir.path().join(format!("mode-{mode}-{algorithm}.csv"));
         let set = format!("crash.crash_mode={mode}");
         let o = rise_cosim(
             &[
@@ -124,6 +127,8 @@ fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal(
                 "crash.crash_time=0.5",
                 "--set",
                 &set,
+                "--algorithm",
+                algorithm,
                 "--isolate",
                 "-q",
                 "-o",
@@ -132,18 +137,25 @@ fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal(
             dir.path(),
         );
         let e = stderr(&o);
-        assert_eq!(code(&o), 4, "mode {mode}: {e}");
+        assert_eq!(code(&o), 4, "mode {mode}, {algorithm}: {e}");
         assert!(
             e.contains("at t = 0.5")
                 && e.contains("instance `crash` died in fmi2DoStep")
                 && e.contains(cause),
-            "mode {mode}: {e}"
+            "mode {mode}, {algorithm}: {e}"
         );
         // The warning logged just before the crash came through.
-        assert!(e.contains("about to crash (mode"), "mode {mode}: {e}");
+        assert!(
+            e.contains("about to crash (mode"),
+            "mode {mode}, {algorithm}: {e}"
+        );
         // Every row before the crash is in the CSV, complete.
         let r = Results::read_csv(&out).expect("read the CSV");
-        assert_eq!(r.time(), &[0.0, 0.125, 0.25, 0.375, 0.5], "mode {mode}");
+        assert_eq!(
+            r.time(),
+            &[0.0, 0.125, 0.25, 0.375, 0.5],
+            "mode {mode}, {algorithm}"
+        );
         assert_eq!(
             r.column("crash.x").expect("x"),
             vec![0.0, 0.125, 0.25, 0.375, 0.5]
