@@ -161,6 +161,43 @@ fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal(
             vec![0.0, 0.125, 0.25, 0.375, 0.5]
         );
     }
+    // A crash in the fmi2GetReal after a step that succeeded (here the worker's prefetch,
+    // which follows the step's reply in a frame of its own): blamed on the get, at the time
+    // of the row it was for, as in process.
+    for algorithm in ["gauss-seidel", "jacobi"] {
+        let out = dir.path().join(format!("get-{algorithm}.csv"));
+        let o = rise_cosim(
+            &[
+                "simulate",
+                s(&fmu),
+                "--stop-time",
+                "1",
+                "--step",
+                "0.125",
+                "--set",
+                "crash.crash_time=0.5",
+                "--set",
+                "crash.crash_mode=4",
+                "--algorithm",
+                algorithm,
+                "--isolate",
+                "-q",
+                "-o",
+                s(&out),
+            ],
+            dir.path(),
+        );
+        let e = stderr(&o);
+        assert_eq!(code(&o), 4, "{algorithm}: {e}");
+        assert!(
+            e.contains("at t = 0.5")
+                && e.contains("instance `crash` died in fmi2GetReal: its worker process was killed by signal 11 (SIGSEGV"),
+            "{algorithm}: {e}"
+        );
+        assert!(e.contains("about to crash (mode 4)"), "{algorithm}: {e}");
+        let r = Results::read_csv(&out).expect("read the CSV");
+        assert_eq!(r.time(), &[0.0, 0.125, 0.25, 0.375], "{algorithm}");
+    }
     // Without a crash, the same FMU runs to the end isolated.
     let out = dir.path().join("none.csv");
     let o = rise_cosim(

@@ -6,7 +6,9 @@
  * Integer vr 0 `crash_mode` (parameter): the fmi2DoStep that starts at or after
  * crash_time dies the way crash_mode says: 0 never, 1 a segfault (a write through a NULL
  * pointer), 2 abort(), 3 exit(0). Before it dies it logs a warning, so a test can see that
- * messages logged just before a crash reach the master.
+ * messages logged just before a crash reach the master. crash_mode 4: the first fmi2GetReal
+ * of x once x >= crash_time segfaults (a crash after a step that succeeded, in the gets
+ * that follow it).
  */
 #include <signal.h>
 #include <stdlib.h>
@@ -94,6 +96,11 @@ EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], si
                               fmi2Real v[]) {
     Model *m = c;
     for (size_t i = 0; i < n; i++) {
+        if (vr[i] == 0 && m->crash_mode == 4 && m->x >= m->crash_time) {
+            m->cb.logger(m->cb.componentEnvironment, "crash", fmi2Warning, "logStatusWarning",
+                         "about to crash (mode 4) in fmi2GetReal at x = %g", m->x);
+            *null_target = 1;
+        }
         if (vr[i] == 0) v[i] = m->x;
         else if (vr[i] == 1) v[i] = m->crash_time;
         else return fmi2Error;
@@ -145,7 +152,7 @@ UNSUPPORTED_VALUES(fmi2SetString, fmi2String, const)
 EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
     (void)no_prior;
     Model *m = c;
-    if (m->crash_mode != 0 && t >= m->crash_time) {
+    if (m->crash_mode >= 1 && m->crash_mode <= 3 && t >= m->crash_time) {
         m->cb.logger(m->cb.componentEnvironment, "crash", fmi2Warning, "logStatusWarning",
                      "about to crash (mode %d) at t = %g", m->crash_mode, t);
         switch (m->crash_mode) {

@@ -10,7 +10,7 @@
       <Real start="1e300"/>
     </ScalarVariable>
     <ScalarVariable name="crash_mode" valueReference="0" causality="parameter" variability="fixed"
-        description="0: never, 1: segfault, 2: abort(), 3: exit(0), in the fmi2DoStep from crash_time on">
+        description="0: never, 1: segfault, 2: abort(), 3: exit(0), in the fmi2DoStep from crash_time on; 4: segfault in the fmi2GetReal of x once x &gt;= crash_time">
       <Integer start="0"/>
     </ScalarVariable>
   </ModelVariables>

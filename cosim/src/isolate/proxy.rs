@@ -45,6 +45,10 @@ pub struct WorkerInstance {
     /// The batch in `send` ends with [`op::PREFETCH`]: a `PREFETCHED` frame follows its
     /// reply.
     prefetching: bool,
+    /// The `PREFETCHED` frame after the last reply is still to be read: it is read by the
+    /// next call ([`WorkerInstance::settle`]), by when it has usually arrived, so that the
+    /// master does not wait for the worker's gets right after the reply.
+    unread_prefetch: bool,
     /// The last fmi2DoStep returned fmi2OK or fmi2Warning, and no call but sets and gets
     /// came since: a get that the cache cannot serve fetches the whole prefetch list.
     stepping: bool,
@@ -157,6 +161,7 @@ impl WorkerInstance {
             dead: None,
             prefetch: None,
             prefetching: false,
+            unread_prefetch: false,
             stepping: false,
             in_flight: None,
             round_trips: 0,
@@ -228,6 +233,7 @@ impl WorkerInstance {
     /// (any call, a set included, makes the values stale: an output may depend on an input
     /// directly). Empty lists: no prefetching.
     pub fn set_prefetch(&mut self, reals: &[u32], integers: &[u32], booleans: &[u32]) {
+        self.settle();
         let sorted = |vrs: &[u32]| {
             let mut v = vrs.to_vec();
             v.sort_unstable();
@@ -347,6 +353,7 @@ impl WorkerInstance {
             self.in_flight.is_none(),
             "a call while a batch is in flight"
         );
+        self.settle();
         if let Some(p) = self.prefetch.as_deref_mut() {
             p.valid = false;
         }
@@ -410,9 +417,10 @@ impl WorkerInstance {
         Ok(along)
     }
 
-    /// Waits for the reply to the batch sent: as [`WorkerInstance::round_trip`]. A batch
-    /// that ended with the prefetch has its values read too; a worker that died or broke
-    /// the protocol while reading them fails the next call.
+    /// Waits for the reply to the batch sent: as [`WorkerInstance::round_trip`]. After a
+    /// batch that ended with the prefetch, its values are read by the next call
+    /// ([`WorkerInstance::settle`]); a worker that died or broke the protocol meanwhile
+    /// fails that call.
     fn receive(
         &mut self,
         function: &'static str,
@@ -426,9 +434,7 @@ impl WorkerInstance {
                     let raw = self.recv.get(1).copied().unwrap_or(u8::MAX);
                     return match Status::from_raw(i32::from(raw)) {
                         Some(status) => {
-                            if prefetching {
-                                self.read_prefetched();
-                            }
+                            self.unread_prefetch = prefetching;
                             Ok(status)
                         }
                         None => Err(self.gone_error(
@@ -453,6 +459,14 @@ impl WorkerInstance {
                 }
                 Err(gone) => return Err(self.gone_error(function, along, gone)),
             }
+        }
+    }
+
+    /// Reads the `PREFETCHED` frame that follows the last reply, if it has not been read;
+    /// first thing in every call after a batch that ended with the prefetch.
+    fn settle(&mut self) {
+        if std::mem::take(&mut self.unread_prefetch) {
+            self.read_prefetched();
         }
     }
 
@@ -516,6 +530,7 @@ impl WorkerInstance {
         out: &mut [T],
         pick: fn(&Prefetch) -> (&[u32], &[T]),
     ) -> Result<Option<Status>, FmiError> {
+        self.settle();
         let Some(p) = self.prefetch.as_deref() else {
             return Ok(None);
         };
@@ -531,6 +546,7 @@ impl WorkerInstance {
         }
         self.push_prefetch();
         self.round_trip(function)?;
+        self.settle();
         Ok(self.prefetch.as_deref().and_then(|p| {
             let (keys, values) = pick(p);
             (p.valid && lookup(keys, values, vrs, out)).then_some(p.status)
@@ -573,6 +589,7 @@ impl WorkerInstance {
     /// waiting for their outcome: [`WorkerInstance::finish_flush`] waits. No other call
     /// may come in between.
     pub fn start_flush(&mut self) {
+        self.settle();
         if let Some(function) = self.deferred.filter(|_| self.pending > 0) {
             if self.stepping {
                 self.push_prefetch();
