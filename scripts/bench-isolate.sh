@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The cost of `--isolate` per communication step of the closed loop, side by side with the
 # in-process master in one run: `rise-cosim simulate ClosedLoop.ssp` (fig2-rise, every
-# column to the CSV) over 10 s and 20 s, in process and with --isolate; the cost per step is
+# column to the CSV) over 10 s and 20 s, in process and with --isolate (Gauss–Seidel, and
+# Jacobi, whose workers step concurrently); the cost per step is
 # (median time of the 20 s run − median time of the 10 s run) / 10 000 steps, so start-up
 # (extraction, dlopen, the workers' exec) cancels out. Called by scripts/bench.sh; expects
 # target/release/rise-cosim and target/fmu/ClosedLoop.ssp (scripts/build-fmus.sh).
@@ -33,9 +34,10 @@ median_ns() {
 }
 
 declare -A per_step
-for mode in in-process isolate; do
+for mode in in-process isolate isolate-jacobi; do
     flags=()
     [[ "$mode" == isolate ]] && flags=(--isolate)
+    [[ "$mode" == isolate-jacobi ]] && flags=(--isolate --algorithm jacobi)
     short="$(median_ns 10 "${flags[@]}")"
     long="$(median_ns 20 "${flags[@]}")"
     per_step[$mode]=$(( (long - short) / 10000 ))
@@ -44,4 +46,5 @@ ratio="$(awk -v a="${per_step[isolate]}" -v b="${per_step[in-process]}" 'BEGIN {
 printf '%-28s %12s\n' "closed loop, per step" "ns"
 printf '%-28s %12s\n' "in process" "${per_step[in-process]}"
 printf '%-28s %12s\n' "--isolate" "${per_step[isolate]}"
-printf '%-28s %12s\n' "ratio" "${ratio}x"
+printf '%-28s %12s\n' "--isolate --algorithm jacobi" "${per_step[isolate-jacobi]}"
+printf '%-28s %12s\n' "ratio, --isolate / in process" "${ratio}x"
