@@ -21,12 +21,36 @@
 //! first failure; the reply carries the last call's status and values, or the failing
 //! call's [`FmiError`](crate::fmi2::FmiError). `fmi2Set*` calls made by the master's
 //! exchange return nothing the master needs at once, so they are deferred and travel with
-//! the next call that returns something (a get or `fmi2DoStep`): a step costs one round
-//! trip per call that returns values, and none per set. The FMU's log messages and the
-//! call trace are sent as they happen, ahead of the reply, and reach the master's
-//! [`LogSink`](crate::fmi2::LogSink) and [`CallTrace`](crate::fmi2::CallTrace) in order,
-//! so warnings print as they do in process; a message logged just before a crash arrives
-//! too.
+//! the next call that returns something (a get or `fmi2DoStep`), and cost no round trip
+//! of their own.
+//!
+//! The master registers, once, the value references it reads from an instance after
+//! each step: its exchange's outputs and its recorded columns
+//! ([`Slave::set_prefetch`]). The worker then reads them at the end of each successful
+//! `fmi2DoStep` and of each batch of deferred sets sent between two steps
+//! (`wire::op::PREFETCH`), and sends their values in a frame that follows the batch's
+//! reply (so a crash in those gets is not taken for a crash in the call before). The
+//! proxy serves the master's gets of them from that copy for as long as nothing else has
+//! been sent or deferred: any call, a set included (an output may depend on an input
+//! directly), makes it stale, and so does a failed step. A get that the copy cannot serve
+//! goes to the worker; between two steps it carries a new prefetch. Before a row is
+//! recorded, the master sends every worker its deferred sets (with the prefetch) before it
+//! waits for any reply, and with the Jacobi algorithm it does the same with `fmi2DoStep`,
+//! so the workers run them concurrently (the outcomes are still taken, and a failure
+//! reported, in system order; Gauss–Seidel steps one instance after the other). A
+//! Gauss–Seidel step of the closed loop thus costs four round trips (each FMU's `fmi2DoStep`, the
+//! controller's `u` after its inputs are set, the plant's recorded columns after its input
+//! is set), and a Jacobi step two waits, each for two round trips that overlap. Strings
+//! are not prefetched. An FMU thus receives the calls it receives in process, in the same
+//! order, except that the master's gets of listed values become one get of the whole list
+//! per type at the end of a batch; a call trace shows the calls as the FMU receives them.
+//! Should one of those gets fail, the FMU is not prefetched from again until fmi2Reset,
+//! and the master's own get meets the failure as in process.
+//!
+//! The FMU's log messages and the call trace are sent as they happen, ahead of the
+//! reply, and reach the master's [`LogSink`](crate::fmi2::LogSink) and
+//! [`CallTrace`](crate::fmi2::CallTrace) in order, so warnings print as they do in
+//! process; a message logged just before a crash arrives too.
 //!
 //! # Death
 //!
@@ -157,6 +181,15 @@ impl Slave {
         match self {
             Slave::Local(_) => Ok(()),
             Slave::Worker(w) => w.flush(),
+        }
+    }
+
+    /// The value references of each type the master reads after every `fmi2DoStep`, so
+    /// that a worker sends their values with its reply
+    /// ([`WorkerInstance::set_prefetch`]); nothing to do in process.
+    pub fn set_prefetch(&mut self, reals: &[u32], integers: &[u32], booleans: &[u32]) {
+        if let Slave::Worker(w) = self {
+            w.set_prefetch(reals, integers, booleans);
         }
     }
 
