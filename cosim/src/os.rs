@@ -145,6 +145,11 @@ static CRASHING: AtomicBool = AtomicBool::new(false);
 static CRASH_THREAD: AtomicUsize = AtomicUsize::new(0);
 static HELPER_WRITE_FD: AtomicI32 = AtomicI32::new(-1);
 static HELPER_DONE: AtomicBool = AtomicBool::new(false);
+/// The alternate signal stack of the installing thread ([`install_crash_handler`]). Never
+/// read: it keeps the buffer reachable for a leak checker (`#[used]`, or the optimiser drops
+/// the store to a write-only static and valgrind reports the stack definitely lost).
+#[used]
+static ALT_STACK_BASE: AtomicPtr<u8> = AtomicPtr::new(ptr::null_mut());
 /// The program name and the run label, for the messages (set once by the install).
 static PROGRAM: OnceLock<String> = OnceLock::new();
 
@@ -188,6 +193,9 @@ pub fn install_crash_handler(program: &str) -> Result<(), String> {
     // signal stack large enough for the handler even after a stack overflow in an FMU;
     // other threads use the one Rust's runtime gives every thread.
     let stack: &'static mut [u8] = Box::leak(vec![0u8; ALT_STACK].into_boxed_slice());
+    // Kept for the whole process (the kernel holds the only other pointer to it): a leak
+    // checker sees it reachable, not lost.
+    ALT_STACK_BASE.store(stack.as_mut_ptr(), Ordering::Relaxed);
     let alt = libc::stack_t {
         ss_sp: stack.as_mut_ptr().cast(),
         ss_flags: 0,
