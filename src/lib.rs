@@ -11,5 +11,6 @@ pub mod scenarios;
 pub mod settings;
 pub mod sweep_certificate;
 pub mod sweep_report;
+pub mod sweep_setup;
 pub mod tune_opt;
 pub mod tune_plot;

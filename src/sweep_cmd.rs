@@ -9,10 +9,8 @@ use std::time::{Duration, Instant};
 use clap::{Args, Subcommand};
 
 use cosim::master::Options;
-use cosim::sweep::{self, Baseline, Metric, Plan, Progress, RunOptions, Shard, Spec, Traces};
-use cosim::system::System;
-use rise_cosim::report::paper_sweep_metric;
-use rise_cosim::scenarios;
+use cosim::sweep::{self, Plan, Progress, RunOptions, Shard, Spec, Traces};
+use rise_cosim::sweep_setup::{SetupError, SweepSystem};
 
 use crate::{Exit, Failure};
 
@@ -196,40 +194,16 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
     };
     // A spec may also hold `rise-cosim tune --optimize`'s [tune] table.
     let spec = Spec::load_with_extensions(&spec_path, &[rise_cosim::tune_opt::SPEC_SECTION])?;
-    let scenario = spec
-        .scenario
-        .as_deref()
-        .map(scenarios::find)
-        .transpose()
-        .map_err(|e| Failure::new(Exit::Load, format!("{}: {e}", spec_path.display())))?;
-    let system = System::load(&spec.system)?;
-    let baseline = match scenario {
-        Some(s) => Baseline {
-            bindings: s.bindings(&system)?,
-            start_time: Some(s.start_time),
-            stop_time: Some(s.stop_time),
-            step: Some(s.step_size),
-        },
-        None => Baseline::default(),
-    };
-    let names: Vec<String> = system
-        .components()
-        .iter()
-        .enumerate()
-        .flat_map(|(ci, c)| (0..c.model().model_variables.len()).map(move |vi| (ci, vi)))
-        .map(|(component, variable)| {
-            system.variable_name(cosim::system::VarRef {
-                component,
-                variable,
-            })
-        })
-        .collect();
-    let mut metrics: Vec<Metric> = match &spec.metrics {
-        Some(entries) => entries.iter().map(Metric::expression).collect(),
-        None => paper_sweep_metric(names.iter().map(String::as_str))
-            .into_iter()
-            .collect(),
-    };
+    let setup = rise_cosim::sweep_setup::load(&spec, &spec_path).map_err(|e| match e {
+        SetupError::Scenario(message) => Failure::new(Exit::Load, message),
+        SetupError::Engine(e) => Failure::from(e),
+    })?;
+    let mut metrics = setup.metrics(&spec);
+    let SweepSystem {
+        system,
+        baseline,
+        names,
+    } = setup;
     if args.certificate {
         let certificate = rise_cosim::sweep_certificate::certificate_metric(
             names.iter().map(String::as_str),

@@ -69,12 +69,11 @@ use certificate::{
 use cosim::master::Options;
 use cosim::sweep::spec::{SetEntry, SpecValue};
 use cosim::sweep::{Baseline, Metric, Plan, Spec, Status};
-use cosim::system::{System, VarRef};
+use cosim::system::System;
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::report::{PAPER_METRICS, paper_sweep_metric};
-use crate::scenarios;
 use crate::sweep_certificate::{CERTIFICATE_METRICS, certificate_metric, run_settings};
 use crate::sweep_report::quantile;
 
@@ -918,34 +917,11 @@ pub fn optimize(
             ));
         }
     }
-    let scenario = spec
-        .scenario
-        .as_deref()
-        .map(scenarios::find)
-        .transpose()
-        .map_err(|e| format!("{file}: {e}"))?;
-    let system = System::load(&spec.system).map_err(|e| e.to_string())?;
-    let baseline = match scenario {
-        Some(s) => Baseline {
-            bindings: s.bindings(&system).map_err(|e| e.to_string())?,
-            start_time: Some(s.start_time),
-            stop_time: Some(s.stop_time),
-            step: Some(s.step_size),
-        },
-        None => Baseline::default(),
-    };
-    let names: Vec<String> = system
-        .components()
-        .iter()
-        .enumerate()
-        .flat_map(|(ci, c)| (0..c.model().model_variables.len()).map(move |vi| (ci, vi)))
-        .map(|(component, variable)| {
-            system.variable_name(VarRef {
-                component,
-                variable,
-            })
-        })
-        .collect();
+    let crate::sweep_setup::SweepSystem {
+        system,
+        baseline,
+        names,
+    } = crate::sweep_setup::load(&spec, &req.spec).map_err(|e| e.to_string())?;
     if paper_sweep_metric(names.iter().map(String::as_str)).is_none()
         || certificate_metric(names.iter().map(String::as_str)).is_none()
     {

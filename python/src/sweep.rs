@@ -18,9 +18,7 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 use cosim::master::Options;
 use cosim::sweep::{Baseline, Metric, Plan, Shard, Spec, table};
-use cosim::system::{System, VarRef};
-use rise_cosim::report::paper_sweep_metric;
-use rise_cosim::scenarios;
+use cosim::system::System;
 
 use crate::{SIGNAL_PERIOD, engine_error, with_exit_code};
 
@@ -80,43 +78,15 @@ fn setup(text: &str, file: &Path, system_override: Option<&Path>) -> Result<Setu
     if let Some(path) = system_override {
         spec.system = path.to_path_buf();
     }
-    // As sweep_cmd.rs: the scenario is looked up before the system is loaded.
-    let scenario = spec
-        .scenario
-        .as_deref()
-        .map(scenarios::find)
-        .transpose()
-        .map_err(|e| SetupError::Spec(format!("{}: {e}", file.display())))?;
-    let system = System::load(&spec.system).map_err(SetupError::Engine)?;
-    let baseline = match scenario {
-        Some(s) => Baseline {
-            bindings: s.bindings(&system).map_err(SetupError::Engine)?,
-            start_time: Some(s.start_time),
-            stop_time: Some(s.stop_time),
-            step: Some(s.step_size),
-        },
-        None => Baseline::default(),
-    };
-    let metrics: Vec<Metric> = match &spec.metrics {
-        Some(entries) => entries.iter().map(Metric::expression).collect(),
-        None => {
-            let names: Vec<String> = system
-                .components()
-                .iter()
-                .enumerate()
-                .flat_map(|(ci, c)| (0..c.model().model_variables.len()).map(move |vi| (ci, vi)))
-                .map(|(component, variable)| {
-                    system.variable_name(VarRef {
-                        component,
-                        variable,
-                    })
-                })
-                .collect();
-            paper_sweep_metric(names.iter().map(String::as_str))
-                .into_iter()
-                .collect()
-        }
-    };
+    // As the CLI's sweep: the scenario is looked up before the system is loaded.
+    let loaded = rise_cosim::sweep_setup::load(&spec, file).map_err(|e| match e {
+        rise_cosim::sweep_setup::SetupError::Scenario(message) => SetupError::Spec(message),
+        rise_cosim::sweep_setup::SetupError::Engine(e) => SetupError::Engine(e),
+    })?;
+    let metrics = loaded.metrics(&spec);
+    let rise_cosim::sweep_setup::SweepSystem {
+        system, baseline, ..
+    } = loaded;
     Ok(Setup {
         spec,
         system,
