@@ -1,7 +1,7 @@
 //! `--isolate`: every FMU instance in a worker process of its own (`cosim::isolate`).
 //!
 //! - The closed loop gives the same CSV, bit for bit, in process and isolated.
-//! - An FMU that segfaults, aborts or calls `exit(0)` in fmi2DoStep (`support/crash_fmu.c`,
+//! - An FMU that segfaults, aborts or calls `exit(0)` in fmi2DoStep (`support/fake_fmu.c`,
 //!   built here) fails `simulate` with exit 4 and a message naming the instance, the call,
 //!   the time and how the worker died; the CSV keeps every row before the crash, and the
 //!   warning the FMU logged just before it reaches stderr.
@@ -20,8 +20,7 @@ mod support;
 mod cli;
 
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use std::sync::Arc;
 
@@ -32,34 +31,6 @@ use cosim::results::Results;
 
 fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
-}
-
-/// `dir/crash.fmu`: the crashing C FMU, compiled and zipped.
-fn crash_fmu(dir: &Path) -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/support");
-    let library = dir.join("Crash.so");
-    let status = Command::new("cc")
-        .args([
-            "-shared", "-fPIC", "-O1", "-Wall", "-Wextra", "-Werror", "-o",
-        ])
-        .arg(&library)
-        .arg(root.join("crash_fmu.c"))
-        .status()
-        .expect("run the C compiler (cc)");
-    assert!(status.success(), "cc failed to build crash_fmu.c");
-    let files = vec![
-        (
-            "modelDescription.xml".to_owned(),
-            fs::read(root.join("crash_fmu.xml")).expect("read crash_fmu.xml"),
-        ),
-        (
-            "binaries/linux64/Crash.so".to_owned(),
-            fs::read(&library).expect("read Crash.so"),
-        ),
-    ];
-    let path = dir.join("crash.fmu");
-    support::write_files_zip(&path, &files);
-    path
 }
 
 #[test]
@@ -104,7 +75,7 @@ fn the_closed_loop_isolated_is_bit_identical_to_in_process() {
 #[test]
 fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let fmu = crash_fmu(dir.path());
+    let fmu = support::fake_fmu(dir.path());
     // Jacobi sends the workers' fmi2DoStep before it waits for any: the same report.
     for (mode, cause, algorithm) in [
         (1, "was killed by signal 11 (SIGSEGV", "gauss-seidel"),
@@ -114,7 +85,7 @@ fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal(
         (3, "exited with status 0 during the call", "jacobi"),
     ] {
         let out = dir.path().join(format!("mode-{mode}-{algorithm}.csv"));
-        let set = format!("crash.crash_mode={mode}");
+        let set = format!("Fake.crash_mode={mode}");
         let o = rise_cosim(
             &[
                 "simulate",
@@ -124,7 +95,7 @@ fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal(
                 "--step",
                 "0.125",
                 "--set",
-                "crash.crash_time=0.5",
+                "Fake.crash_time=0.5",
                 "--set",
                 &set,
                 "--algorithm",
@@ -140,7 +111,7 @@ fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal(
         assert_eq!(code(&o), 4, "mode {mode}, {algorithm}: {e}");
         assert!(
             e.contains("at t = 0.5")
-                && e.contains("instance `crash` died in fmi2DoStep")
+                && e.contains("instance `Fake` died in fmi2DoStep")
                 && e.contains(cause),
             "mode {mode}, {algorithm}: {e}"
         );
@@ -157,7 +128,7 @@ fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal(
             "mode {mode}, {algorithm}"
         );
         assert_eq!(
-            r.column("crash.x").expect("x"),
+            r.column("Fake.x").expect("x"),
             vec![0.0, 0.125, 0.25, 0.375, 0.5]
         );
     }
@@ -175,9 +146,9 @@ fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal(
                 "--step",
                 "0.125",
                 "--set",
-                "crash.crash_time=0.5",
+                "Fake.crash_time=0.5",
                 "--set",
-                "crash.crash_mode=4",
+                "Fake.crash_mode=5",
                 "--algorithm",
                 algorithm,
                 "--isolate",
@@ -191,10 +162,10 @@ fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal(
         assert_eq!(code(&o), 4, "{algorithm}: {e}");
         assert!(
             e.contains("at t = 0.5")
-                && e.contains("instance `crash` died in fmi2GetReal: its worker process was killed by signal 11 (SIGSEGV"),
+                && e.contains("instance `Fake` died in fmi2GetReal: its worker process was killed by signal 11 (SIGSEGV"),
             "{algorithm}: {e}"
         );
-        assert!(e.contains("about to crash (mode 4)"), "{algorithm}: {e}");
+        assert!(e.contains("about to crash (mode 5)"), "{algorithm}: {e}");
         let r = Results::read_csv(&out).expect("read the CSV");
         assert_eq!(r.time(), &[0.0, 0.125, 0.25, 0.375], "{algorithm}");
     }
@@ -221,19 +192,19 @@ fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal(
 #[test]
 fn a_sweep_records_the_crashed_runs_as_failed_and_goes_on() {
     let dir = tempfile::tempdir().expect("tempdir");
-    crash_fmu(dir.path());
+    support::fake_fmu(dir.path());
     let spec = dir.path().join("spec.toml");
     fs::write(
         &spec,
-        r#"system = "crash.fmu"
+        r#"system = "Fake.fmu"
 stop_time = 1.0
 step = 0.125
 [set]
-"crash.crash_time" = 0.5
+"Fake.crash_time" = 0.5
 [grid]
-"crash.crash_mode" = [0, 1, 2, 3, 0]
+"Fake.crash_mode" = [0, 1, 2, 3, 0]
 [metrics]
-final_x = "final(crash.x)"
+final_x = "final(Fake.x)"
 "#,
     )
     .expect("write the spec");
@@ -257,7 +228,7 @@ final_x = "final(crash.x)"
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("run,grid,sample,status,error,crash.crash_mode,crash.crash_time,final_x")
+        Some("run,grid,sample,status,error,Fake.crash_mode,Fake.crash_time,final_x")
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 5, "{text}");
@@ -278,7 +249,7 @@ final_x = "final(crash.x)"
                 assert!(row.contains(",failed,"), "{row}");
                 assert!(
                     row.contains("at t = 0.5")
-                        && row.contains("instance `crash` died in fmi2DoStep")
+                        && row.contains("instance `Fake` died in fmi2DoStep")
                         && row.contains(cause),
                     "{row}"
                 );

@@ -15,7 +15,10 @@
  *
  * Real vr 4 `crash_time`, Integer vr 2 `crash_mode` (parameters): the first fmi2DoStep from
  * t >= crash_time crashes the process as crash_mode says: 1 a segmentation fault (a write
- * through a NULL pointer), 2 abort(), 3 exit(0), 4 exit(3); 0 (default) never. Real vr 5
+ * through a NULL pointer), 2 abort(), 3 exit(0), 4 exit(3); 0 (default) never; it logs a
+ * warning `about to crash (mode N) at t = T` first. crash_mode 5: the first fmi2GetReal of x
+ * once the FMU's time is >= crash_time segfaults (a crash after a step that succeeded, in
+ * the gets that follow it), with the same warning first. Real vr 5
  * `step_sleep` (parameter, s): each step sleeps this long, to make a run long enough to be
  * interrupted. With loggingOn, fmi2Terminate logs `fmi2Terminate at t=...`.
  *
@@ -286,6 +289,11 @@ EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], si
             LOG(m, fmi2Error, "logStatusError", "fmi2GetReal: unknown value reference %u", vr[i]);
             return fmi2Error;
         }
+        if (vr[i] == 0 && m->v.crash_mode == 5 && m->v.time >= m->v.crash_time) {
+            LOG(m, fmi2Warning, "logStatusWarning",
+                "about to crash (mode 5) in fmi2GetReal at t = %g", m->v.time);
+            *nowhere = 1;
+        }
         value[i] = *p;
     }
     return fmi2OK;
@@ -491,7 +499,9 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
         LOG(m, fmi2Error, "logStatusError", "invalid step size %g", h);
         return fmi2Error;
     }
-    if (m->v.crash_mode != 0 && t >= m->v.crash_time) {
+    if (m->v.crash_mode >= 1 && m->v.crash_mode <= 4 && t >= m->v.crash_time) {
+        LOG(m, fmi2Warning, "logStatusWarning", "about to crash (mode %d) at t = %g",
+            m->v.crash_mode, t);
         switch (m->v.crash_mode) {
         case 1: *nowhere = 1; break;
         case 2: abort();
