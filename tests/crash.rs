@@ -418,21 +418,30 @@ fn a_runaway_run_is_refused_before_anything_is_written() {
 
 #[test]
 fn a_run_that_cannot_fit_on_the_disk_is_refused_with_the_estimate() {
-    // ~1e10 rows of four columns, about 9e11 bytes.
+    // Enough rows of enough columns (the estimate counts at least 20 bytes per number) to
+    // need twice the free space, whatever the disk: 10^9 rows (within the master's 10^10
+    // steps), and as many copies of `Fake.x` as that takes.
     let run = Run::new();
     let free = cosim::os::available_space(run.path()).expect("statvfs");
-    if free > 900_000_000_000 {
-        eprintln!("{free} bytes free: this machine could hold the run; skipped");
-        return;
-    }
+    let copies = (2 * free / (20 * 1_000_000_000)).max(1);
+    let columns = vec!["Fake.x"; copies as usize].join(",");
     let o = run.run(
-        &["--step", "1e-10", "--stop-time", "0.999", "--max-rows", "0"],
+        &[
+            "--step",
+            "1e-9",
+            "--stop-time",
+            "1",
+            "--max-rows",
+            "0",
+            "--columns",
+            &columns,
+        ],
         true,
     );
     let e = cli::stderr(&o);
     assert_eq!(cli::code(&o), 3, "{e}");
     assert!(
-        e.contains("9990000001 rows") && e.contains("bytes are free in"),
+        e.contains("the run would write ") && e.contains("bytes are free in"),
         "{e}"
     );
     assert!(!run.csv().exists());

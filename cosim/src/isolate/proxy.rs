@@ -13,7 +13,7 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::Duration;
 
 use super::WorkerCommand;
-use super::wire::{self, Malformed, Reader, op};
+use super::wire::{self, Malformed, Reader, Scalar, op};
 use crate::error::Error;
 use crate::fmi2::{
     CallTrace, FmiError, FmiErrorKind, LogRecord, LogSink, SYMBOLS, Status, StatusKind,
@@ -499,9 +499,9 @@ impl WorkerInstance {
             1 => {
                 p.status =
                     Status::from_raw(i32::from(r.u8()?)).ok_or(Malformed("an unknown status"))?;
-                r.f64s_into(&mut p.reals)?;
-                r.i32s_into(&mut p.integers)?;
-                r.bools_into(&mut p.booleans)?;
+                r.values_into(&mut p.reals)?;
+                r.values_into(&mut p.integers)?;
+                r.values_into(&mut p.booleans)?;
                 if p.reals.len() != p.real_vrs.len()
                     || p.integers.len() != p.integer_vrs.len()
                     || p.booleans.len() != p.boolean_vrs.len()
@@ -763,76 +763,44 @@ impl WorkerInstance {
 
     /// `fmi2GetReal` into `values`.
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<Status, FmiError> {
-        const F: &str = "fmi2GetReal";
-        self.same_len(F, vrs.len(), values.len())?;
-        let pick: fn(&Prefetch) -> (&[u32], &[f64]) = |p| (&p.real_vrs, &p.reals);
-        if let Some(status) = self.cached(F, vrs, values, pick)? {
-            return Ok(status);
-        }
-        self.push_op(op::GET_REAL);
-        wire::put_u32s(&mut self.send, vrs);
-        let status = self.round_trip(F)?;
-        let mut r = self.values();
-        let filled = r.count(8).and_then(|n| {
-            if n != values.len() {
-                return Err(Malformed("a reply with another number of values"));
-            }
-            for v in values.iter_mut() {
-                *v = r.f64()?;
-            }
-            Ok(())
-        });
-        filled.map_err(|m| self.bad_reply(F, m))?;
-        Ok(status)
+        self.get_values("fmi2GetReal", op::GET_REAL, vrs, values, |p| {
+            (&p.real_vrs, &p.reals)
+        })
     }
 
     /// `fmi2GetInteger` into `values`.
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<Status, FmiError> {
-        const F: &str = "fmi2GetInteger";
-        self.same_len(F, vrs.len(), values.len())?;
-        let pick: fn(&Prefetch) -> (&[u32], &[i32]) = |p| (&p.integer_vrs, &p.integers);
-        if let Some(status) = self.cached(F, vrs, values, pick)? {
-            return Ok(status);
-        }
-        self.push_op(op::GET_INTEGER);
-        wire::put_u32s(&mut self.send, vrs);
-        let status = self.round_trip(F)?;
-        let mut r = self.values();
-        let filled = r.count(4).and_then(|n| {
-            if n != values.len() {
-                return Err(Malformed("a reply with another number of values"));
-            }
-            for v in values.iter_mut() {
-                *v = r.i32()?;
-            }
-            Ok(())
-        });
-        filled.map_err(|m| self.bad_reply(F, m))?;
-        Ok(status)
+        self.get_values("fmi2GetInteger", op::GET_INTEGER, vrs, values, |p| {
+            (&p.integer_vrs, &p.integers)
+        })
     }
 
     /// `fmi2GetBoolean` into `values`.
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<Status, FmiError> {
-        const F: &str = "fmi2GetBoolean";
-        self.same_len(F, vrs.len(), values.len())?;
-        let pick: fn(&Prefetch) -> (&[u32], &[bool]) = |p| (&p.boolean_vrs, &p.booleans);
-        if let Some(status) = self.cached(F, vrs, values, pick)? {
+        self.get_values("fmi2GetBoolean", op::GET_BOOLEAN, vrs, values, |p| {
+            (&p.boolean_vrs, &p.booleans)
+        })
+    }
+
+    /// A get of numbers: served from the prefetch (`pick` chooses the type's list and
+    /// values) when it can be, else one round trip.
+    fn get_values<T: Scalar + Copy>(
+        &mut self,
+        function: &'static str,
+        code: u8,
+        vrs: &[u32],
+        values: &mut [T],
+        pick: fn(&Prefetch) -> (&[u32], &[T]),
+    ) -> Result<Status, FmiError> {
+        self.same_len(function, vrs.len(), values.len())?;
+        if let Some(status) = self.cached(function, vrs, values, pick)? {
             return Ok(status);
         }
-        self.push_op(op::GET_BOOLEAN);
+        self.push_op(code);
         wire::put_u32s(&mut self.send, vrs);
-        let status = self.round_trip(F)?;
-        let mut r = self.values();
-        let filled = r.count(1).and_then(|n| {
-            if n != values.len() {
-                return Err(Malformed("a reply with another number of values"));
-            }
-            for v in values.iter_mut() {
-                *v = r.bool()?;
-            }
-            Ok(())
-        });
-        filled.map_err(|m| self.bad_reply(F, m))?;
+        let status = self.round_trip(function)?;
+        let filled = self.values().values_exact(values);
+        filled.map_err(|m| self.bad_reply(function, m))?;
         Ok(status)
     }
 

@@ -176,9 +176,9 @@ fn batch(
             if i + 1 != n {
                 return Err(Malformed("a prefetch that is not the last call of a batch").into());
             }
-            r.u32s_into(&mut s.prefetch_reals)?;
-            r.u32s_into(&mut s.prefetch_integers)?;
-            r.u32s_into(&mut s.prefetch_booleans)?;
+            r.values_into(&mut s.prefetch_reals)?;
+            r.values_into(&mut s.prefetch_integers)?;
+            r.values_into(&mut s.prefetch_booleans)?;
             if !r.is_empty() {
                 return Err(Malformed("bytes after the last call of a batch").into());
             }
@@ -211,27 +211,27 @@ fn batch(
                 inst.do_step(t, h, no_prior)
             }
             op::SET_REAL => {
-                r.u32s_into(&mut s.vrs)?;
-                r.f64s_into(&mut s.reals)?;
+                r.values_into(&mut s.vrs)?;
+                r.values_into(&mut s.reals)?;
                 inst.set_real(&s.vrs, &s.reals)
             }
             op::SET_INTEGER => {
-                r.u32s_into(&mut s.vrs)?;
-                r.i32s_into(&mut s.integers)?;
+                r.values_into(&mut s.vrs)?;
+                r.values_into(&mut s.integers)?;
                 inst.set_integer(&s.vrs, &s.integers)
             }
             op::SET_BOOLEAN => {
-                r.u32s_into(&mut s.vrs)?;
-                r.bools_into(&mut s.booleans)?;
+                r.values_into(&mut s.vrs)?;
+                r.values_into(&mut s.booleans)?;
                 inst.set_boolean(&s.vrs, &s.booleans)
             }
             op::SET_STRING => {
-                r.u32s_into(&mut s.vrs)?;
+                r.values_into(&mut s.vrs)?;
                 r.strs_into(&mut s.strings)?;
                 inst.set_string(&s.vrs, &s.strings)
             }
             op::GET_REAL => {
-                r.u32s_into(&mut s.vrs)?;
+                r.values_into(&mut s.vrs)?;
                 s.reals.clear();
                 s.reals.resize(s.vrs.len(), 0.0);
                 let st = inst.get_real(&s.vrs, &mut s.reals);
@@ -239,7 +239,7 @@ fn batch(
                 st
             }
             op::GET_INTEGER => {
-                r.u32s_into(&mut s.vrs)?;
+                r.values_into(&mut s.vrs)?;
                 s.integers.clear();
                 s.integers.resize(s.vrs.len(), 0);
                 let st = inst.get_integer(&s.vrs, &mut s.integers);
@@ -247,7 +247,7 @@ fn batch(
                 st
             }
             op::GET_BOOLEAN => {
-                r.u32s_into(&mut s.vrs)?;
+                r.values_into(&mut s.vrs)?;
                 s.booleans.clear();
                 s.booleans.resize(s.vrs.len(), false);
                 let st = inst.get_boolean(&s.vrs, &mut s.booleans);
@@ -255,7 +255,7 @@ fn batch(
                 st
             }
             op::GET_STRING => {
-                r.u32s_into(&mut s.vrs)?;
+                r.values_into(&mut s.vrs)?;
                 inst.get_string(&s.vrs).map(|values| {
                     wire::put_strs(reply, &values);
                     Status::Ok

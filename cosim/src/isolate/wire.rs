@@ -172,6 +172,32 @@ pub(crate) fn read_frame(r: &mut impl Read, buf: &mut Vec<u8>) -> io::Result<boo
     Ok(true)
 }
 
+/// A number of the wire format: its encoded size and how it is read.
+pub(crate) trait Scalar: Sized {
+    /// Bytes per element.
+    const SIZE: usize;
+    /// Reads one element.
+    fn read(r: &mut Reader<'_>) -> Result<Self, Malformed>;
+}
+
+macro_rules! scalar {
+    ($($t:ty: $size:expr, $read:ident;)*) => {$(
+        impl Scalar for $t {
+            const SIZE: usize = $size;
+            fn read(r: &mut Reader<'_>) -> Result<Self, Malformed> {
+                r.$read()
+            }
+        }
+    )*};
+}
+
+scalar! {
+    u32: 4, u32;
+    i32: 4, i32;
+    f64: 8, f64;
+    bool: 1, bool;
+}
+
 /// Reads fields from a frame body.
 pub(crate) struct Reader<'a> {
     bytes: &'a [u8],
@@ -244,38 +270,23 @@ impl<'a> Reader<'a> {
         Ok(n)
     }
 
-    pub fn u32s_into(&mut self, out: &mut Vec<u32>) -> Result<(), Malformed> {
-        let n = self.count(4)?;
+    /// An array of numbers (`u32`, `i32`, `f64`, `bool`) into `out`, replacing its contents.
+    pub fn values_into<T: Scalar>(&mut self, out: &mut Vec<T>) -> Result<(), Malformed> {
+        let n = self.count(T::SIZE)?;
         out.clear();
         for _ in 0..n {
-            out.push(self.u32()?);
+            out.push(T::read(self)?);
         }
         Ok(())
     }
 
-    pub fn f64s_into(&mut self, out: &mut Vec<f64>) -> Result<(), Malformed> {
-        let n = self.count(8)?;
-        out.clear();
-        for _ in 0..n {
-            out.push(self.f64()?);
+    /// An array of numbers that must hold exactly `out.len()` of them, into `out`.
+    pub fn values_exact<T: Scalar>(&mut self, out: &mut [T]) -> Result<(), Malformed> {
+        if self.count(T::SIZE)? != out.len() {
+            return Err(Malformed("a reply with another number of values"));
         }
-        Ok(())
-    }
-
-    pub fn i32s_into(&mut self, out: &mut Vec<i32>) -> Result<(), Malformed> {
-        let n = self.count(4)?;
-        out.clear();
-        for _ in 0..n {
-            out.push(self.i32()?);
-        }
-        Ok(())
-    }
-
-    pub fn bools_into(&mut self, out: &mut Vec<bool>) -> Result<(), Malformed> {
-        let n = self.count(1)?;
-        out.clear();
-        for _ in 0..n {
-            out.push(self.bool()?);
+        for v in out.iter_mut() {
+            *v = T::read(self)?;
         }
         Ok(())
     }
@@ -323,10 +334,10 @@ mod tests {
         assert!(r.f64().expect("nan").is_nan());
         assert_eq!(r.str(), Ok("plant.q[1] é"));
         let (mut u, mut f, mut i, mut b, mut s) = (vec![9], vec![], vec![], vec![], vec![]);
-        r.u32s_into(&mut u).expect("u32s");
-        r.f64s_into(&mut f).expect("f64s");
-        r.i32s_into(&mut i).expect("i32s");
-        r.bools_into(&mut b).expect("bools");
+        r.values_into(&mut u).expect("u32s");
+        r.values_into(&mut f).expect("f64s");
+        r.values_into(&mut i).expect("i32s");
+        r.values_into(&mut b).expect("bools");
         r.strs_into(&mut s).expect("strs");
         assert_eq!(
             (u, f, i, b),
@@ -353,6 +364,6 @@ mod tests {
         // An array count beyond the message.
         let bytes = [0xff, 0xff, 0xff, 0x0f];
         let mut r = Reader::new(&bytes);
-        assert!(r.u32s_into(&mut Vec::new()).is_err());
+        assert!(r.values_into(&mut Vec::<u32>::new()).is_err());
     }
 }
