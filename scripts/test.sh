@@ -17,26 +17,23 @@ fail() { printf '\ntest.sh: FAILED: %s\n' "$*" >&2; exit 1; }
 step "Python environment (.venv)"
 bash scripts/setup-python.sh || fail "scripts/setup-python.sh could not set up .venv"
 
-step "xmllint (Debian libxml2-utils)"
-if ! command -v xmllint >/dev/null 2>&1; then
+# apt_need COMMAND PACKAGE: installs Debian's PACKAGE (as root) when COMMAND is missing.
+apt_need() {
+    command -v "$1" >/dev/null 2>&1 && return 0
     if [[ "$(id -u)" -ne 0 ]]; then
-        fail "xmllint is missing; install it with: sudo apt-get install -y libxml2-utils"
+        fail "$1 is missing; install it with: sudo apt-get install -y $2"
     fi
     export DEBIAN_FRONTEND=noninteractive
-    { apt-get update -qq && apt-get install -y -qq --no-install-recommends libxml2-utils >/dev/null; } \
-        || fail "apt-get could not install libxml2-utils (xmllint)"
-fi
+    { apt-get update -qq && apt-get install -y -qq --no-install-recommends "$2" >/dev/null; } \
+        || fail "apt-get could not install $2 ($1)"
+}
+
+step "xmllint (Debian libxml2-utils)"
+apt_need xmllint libxml2-utils
 xmllint --version 2>&1 | sed -n 1p
 
 step "valgrind (tests/python/test_valgrind.py: 0 bytes definitely lost in a CLI run)"
-if ! command -v valgrind >/dev/null 2>&1; then
-    if [[ "$(id -u)" -ne 0 ]]; then
-        fail "valgrind is missing; install it with: sudo apt-get install -y valgrind"
-    fi
-    export DEBIAN_FRONTEND=noninteractive
-    { apt-get update -qq && apt-get install -y -qq --no-install-recommends valgrind >/dev/null; } \
-        || fail "apt-get could not install valgrind"
-fi
+apt_need valgrind valgrind
 valgrind --version
 
 step "win64 tools: the cross platforms of fmu-pack's PLATFORMS (rustup target, mingw-w64) and wine"
