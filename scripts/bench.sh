@@ -73,7 +73,7 @@ if [[ "${BENCH_CALLGRIND:-1}" != 0 ]] && command -v valgrind >/dev/null 2>&1; th
     ir_run() { valgrind --tool=callgrind --callgrind-out-file="$work/cg.startup" "$@" 2>&1 \
         | sed -n 's/.*Collected : \([0-9]*\).*/\1/p'; }
     bare="$(ir_run "$work/bare/bare_loop" "$work/bare/p" "$work/bare/c" 20000)"
-    sim=(target/release/rise-cosim simulate target/fmu/ClosedLoop.ssp --scenario fig4-tracking
+    sim=("${CARGO_TARGET_DIR:-target}/release/rise-cosim" simulate target/fmu/ClosedLoop.ssp --scenario fig4-tracking
          --columns 'plant.q[1],plant.q[2],plant.q[3]' -q --no-fmu-warnings)
     export COSIM_CACHE_DIR="$work/cache"
     cold="$(ir_run "${sim[@]}" -o "$work/cold.csv")"
