@@ -6,6 +6,9 @@
 #
 #   scripts/build-wheel.sh        # then: pip install target/wheels/rise_fmu-*.whl
 #
+# RISE_FMU_PREBUILT=DIR takes the archives from DIR (DIR/*.fmu, DIR/ClosedLoop.ssp, DIR/fmi3/)
+# as they are, without running build-fmus.sh: scripts/test.sh sets it, having just built them.
+#
 # maturin comes from a build venv of its own, .venv-build/ (pinned, made once); PYTHON
 # overrides the interpreter that makes it (default python3).
 set -euo pipefail
@@ -15,19 +18,27 @@ target="${CARGO_TARGET_DIR:-$root/target}"
 python="${PYTHON:-python3}"
 maturin_version="1.16.0"
 
-echo "build-wheel: the FMUs (scripts/build-fmus.sh)"
-bash scripts/build-fmus.sh "$target/fmu"
+fmus="$target/fmu"
+if [[ -n "${RISE_FMU_PREBUILT:-}" ]]; then
+    fmus="$RISE_FMU_PREBUILT"
+    [[ -f "$fmus/ClosedLoop.ssp" && -d "$fmus/fmi3" ]] \
+        || { echo "build-wheel: RISE_FMU_PREBUILT=$fmus holds no built archives (ClosedLoop.ssp, fmi3/): run scripts/build-fmus.sh $fmus" >&2; exit 1; }
+    echo "build-wheel: the FMUs as built in $fmus (RISE_FMU_PREBUILT)"
+else
+    echo "build-wheel: the FMUs (scripts/build-fmus.sh)"
+    bash scripts/build-fmus.sh "$fmus"
+fi
 
 data="python/rise_fmu/data"
 rm -rf "$data"
 mkdir -p "$data"
 # Every archive build-fmus.sh wrote (fmu-pack's MODELS) and the closed loop.
-for f in "$target"/fmu/*.fmu "$target/fmu/ClosedLoop.ssp"; do
+for f in "$fmus"/*.fmu "$fmus"/*.ssp; do
     cp "$f" "$data/"
 done
 # FMI 3.0 archives (rise_fmu.fmu_path(name, fmi_version=3)).
 mkdir -p "$data/fmi3"
-for f in "$target"/fmu/fmi3/*.fmu; do
+for f in "$fmus"/fmi3/*.fmu "$fmus"/fmi3/*.ssp; do
     cp "$f" "$data/fmi3/"
 done
 

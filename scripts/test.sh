@@ -4,16 +4,38 @@
 # Rust target x86_64-pc-windows-gnu, mingw-w64 and wine; apt-get waits up to 600 s for the
 # dpkg lock, scripts/apt.sh), then, failing fast:
 #   cargo fmt --check, cargo clippy -D warnings (also for the win64 target, FMU crates),
-#   cargo test, scripts/build-fmus.sh, the release rise-cosim binary, pytest (exit code 5, no
+#   scripts/build-fmus.sh, cargo test, fuzzing, the release rise-cosim binary, pytest (exit code 5, no
 #   test collected, is a failure; tests/python/test_win64_wine.py runs the win64 DLLs under
-#   wine, and says loudly why when it cannot).
+#   wine, and says loudly why when it cannot), the wheel; and the wall time of each step.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
-step() { printf '\n==> %s\n' "$*"; }
-fail() { printf '\ntest.sh: FAILED: %s\n' "$*" >&2; exit 1; }
+# Each step's wall time is printed when the next begins, and all of them at the end (and on a
+# failure): CI has a 30-minute budget, and this says where it goes.
+timings=()
+step_name=""
+step_start=$SECONDS
+run_start=$SECONDS
+end_step() {
+    if [[ -n "$step_name" ]]; then
+        timings+=("$(printf '%5d s  %s' $((SECONDS - step_start)) "$step_name")")
+    fi
+    step_name=""
+}
+print_timings() {
+    end_step
+    printf '\ntest.sh: wall time per step (%d s in all)\n' $((SECONDS - run_start))
+    printf '  %s\n' "${timings[@]}"
+}
+step() {
+    end_step
+    step_name="$*"
+    step_start=$SECONDS
+    printf '\n==> %s\n' "$*"
+}
+fail() { printf '\ntest.sh: FAILED: %s\n' "$*" >&2; print_timings >&2; exit 1; }
 # apt_get / apt_install: apt-get that waits for the dpkg lock (another apt-get, or
 # unattended-upgrades on a fresh machine) instead of failing.
 source scripts/apt.sh
@@ -95,6 +117,11 @@ if [[ -n "$cross_targets" ]]; then
     done
 fi
 
+# The archives before the tests: cargo test's tests and pytest then find them up to date
+# (tests/support/project_fmus.rs rebuilds only stale ones), so they are built once in a run.
+step "scripts/build-fmus.sh"
+bash scripts/build-fmus.sh || fail "scripts/build-fmus.sh could not build the FMUs"
+
 step "cargo test --workspace"
 cargo test --workspace || fail "cargo test failed"
 
@@ -108,9 +135,6 @@ case $status in
     77) printf 'test.sh: WARNING: fuzzing was SKIPPED: this toolchain cannot build the fuzz targets (reason above)\n' >&2 ;;
     *) fail "scripts/fuzz.sh found a crash or could not run (exit code $status)" ;;
 esac
-
-step "scripts/build-fmus.sh"
-bash scripts/build-fmus.sh || fail "scripts/build-fmus.sh could not build the FMUs"
 
 step "cargo build --release -p rise-cosim --bins (the master CLI the Python tests drive)"
 cargo build --release -q -p rise-cosim --bins || fail "cannot build the release binaries of rise-cosim"
@@ -159,6 +183,9 @@ case $status in
 esac
 
 step "scripts/test-wheel.sh (the rise_fmu wheel, installed in a fresh venv: tests/python_pkg)"
-bash scripts/test-wheel.sh -q || fail "the tests of the rise_fmu wheel failed"
+# The archives were built above in this run: the wheel takes them as they are
+# (RISE_FMU_PREBUILT, scripts/build-wheel.sh) instead of running build-fmus.sh again.
+RISE_FMU_PREBUILT=target/fmu bash scripts/test-wheel.sh -q || fail "the tests of the rise_fmu wheel failed"
 
+print_timings
 printf '\ntest.sh: all tests passed\n'
