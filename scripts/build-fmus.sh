@@ -38,6 +38,13 @@ fi
 out="${1:-target/fmu}"
 target_dir="${CARGO_TARGET_DIR:-$root/target}"
 release="$target_dir/release"
+# The FMU cdylibs are built with feature `export` in a cargo target directory of their own:
+# a model crate is a cdylib + rlib, whose files cargo names without a hash, so an `export`
+# build and a plain one (the certificate links fmu-plant, fmu-chain, fmu-controller as
+# libraries for rise-cosim and the wheel) in one directory overwrite each other's
+# libfmu_plant.rlib, and a later link picks up the wrong one (duplicate fmi2 symbols).
+export_dir="$target_dir/fmu-export"
+export_release="$export_dir/release"
 staging="$(mktemp -d)"
 trap 'rm -rf "$staging"' EXIT
 host="$(rustc -vV | sed -n 's/^host: //p')"
@@ -105,9 +112,9 @@ while read -r fmi2 fmi3 target prefix ext linker apt; do
     name="$fmi3"
     [[ "$fmi2" != - ]] && name="$fmi2"
     if [[ "$target" == "$host" ]]; then
-        platforms+=("$fmi2|$fmi3||$release|$prefix|$ext")
+        platforms+=("$fmi2|$fmi3||$export_release|$prefix|$ext")
     elif why="$(provide "$name" "$target" "$linker" "$apt")"; then
-        platforms+=("$fmi2|$fmi3|$target|$target_dir/$target/release|$prefix|$ext")
+        platforms+=("$fmi2|$fmi3|$target|$export_dir/$target/release|$prefix|$ext")
     else
         folders="binaries/$fmi3"
         [[ "$fmi2" != - ]] && folders="binaries/$fmi2 nor binaries/$fmi3"
@@ -136,11 +143,11 @@ while read -r package lib id describe extra; do
         IFS=',' read -ra extras <<<"$extra"
         for f in "${extras[@]}"; do features+=",$package/$f"; done
     fi
-    cargo build --release -q -p "$package" --features "$features"
+    cargo build --release -q --target-dir "$export_dir" -p "$package" --features "$features"
     mkdir -p "$dir" "$dir3"
-    "$release/$describe" "$dir"
+    "$export_release/$describe" "$dir"
     with_fmi3=1
-    if ! "$release/$describe" --fmi-version 3 "$dir3" >"$staging/describe3.log" 2>&1; then
+    if ! "$export_release/$describe" --fmi-version 3 "$dir3" >"$staging/describe3.log" 2>&1; then
         echo "build-fmus.sh: WARNING: no FMI 3.0 archive of $id: $describe --fmi-version 3 failed: $(tail -n 1 "$staging/describe3.log")" >&2
         rm -rf "$dir3"
         with_fmi3=0
@@ -150,7 +157,7 @@ while read -r package lib id describe extra; do
         # A platform only FMI 3.0 names is not built for a model without an FMI 3.0 archive.
         [[ "$fmi2" == - && $with_fmi3 == 0 ]] && continue
         if [[ -n "$target" ]]; then
-            cargo build --release -q -p "$package" --features "$features" --lib --target "$target"
+            cargo build --release -q --target-dir "$export_dir" -p "$package" --features "$features" --lib --target "$target"
         fi
         if [[ "$fmi2" != - ]]; then
             mkdir -p "$dir/binaries/$fmi2"

@@ -16,7 +16,7 @@
 //! |---|---|---|---|---|---|---|---|---|---|---|
 //! | Table I | `k_L` | `k_R` | `l_L0` | `l_R0` | `l_L1` | `l_L2` | `l_R2` | `l_R3` | `x_L` | `x_R` |
 //!
-//! Every spring is computed by `fmu_plant::physics`'s own spring functions, and every sum is
+//! Every spring is computed by `pendulum_physics`'s own spring functions, and every sum is
 //! taken in the plant's order, so the chain with `n = 3` and Table I gives the plant's numbers
 //! bit for bit (the tests check the trajectory, `U`, `g`, `∂g/∂q` and `∂²g/∂q²`).
 //!
@@ -29,7 +29,7 @@
 //! is two Table I plants side by side, joined by a third spring.
 
 use fmi_export::{Check, Num};
-use fmu_plant::physics::{
+use pendulum_physics::{
     Disturbance, LENGTH_RANGE, MASS_RANGE, PlantParams, SpringGeometry, spring_energy,
     spring_gradient, spring_hessian, spring_third,
 };
@@ -198,7 +198,7 @@ impl ChainParams {
     }
 
     /// Refuse physically meaningless values, naming the variable as the FMU calls it, with
-    /// the plant's rules (see `fmu_plant::physics::PlantParams::validate`): masses and lengths
+    /// the plant's rules (see `pendulum_physics::PlantParams::validate`): masses and lengths
     /// within the plant's ranges, non-negative friction, stiffness and gravity, positive rest
     /// lengths, and `x_s[j] > l_s1[j] + l_s2[j]` so that no spring's length can reach zero.
     /// Also that every per-pendulum list has `n ≥ 1` entries and every per-spring list `n − 1`.

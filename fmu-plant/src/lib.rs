@@ -9,7 +9,9 @@
 //!   outputs that the export layer steps ([`fmi_export::ContinuousModel`]), among them the
 //!   total mechanical energy `E` (declared last, so every older value reference is unchanged).
 
-pub mod physics;
+/// The plant's physics, from the plain library crate `pendulum-physics` (shared with
+/// PendulumChain and the certificate; see that crate for why it is not here).
+pub use pendulum_physics as physics;
 
 pub use fmi_export::ode;
 

@@ -370,7 +370,7 @@ impl PlantParams {
     /// The plant's first-order ODE `dx = f(t, x)`, state `x = [θ1, θ2, θ3, θ̇1, θ̇2, θ̇3]`, with
     /// the input `u` and the extra torque `d_ext` held and the sinusoidal disturbance in
     /// continuous time; `j` is [`PlantParams::inertia`]. The one right-hand side of both the
-    /// FMU and [`crate::Plant`].
+    /// FMU and `fmu_plant::Plant`.
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn derivative(
@@ -393,7 +393,7 @@ impl PlantParams {
     }
 
     /// [`PlantParams::derivative`] as a closure `f(t, x)` for one communication step, to pass
-    /// to [`crate::ode::integrate`].
+    /// to `ode::integrate`.
     pub fn rhs<'a>(
         &'a self,
         dist: &'a Disturbance,
