@@ -23,6 +23,11 @@
 # for the dpkg lock); if that is impossible the platform is left out of the archives and ONE
 # line on stderr, starting "build-fmus.sh: WARNING:", names what is missing.
 # RISE_FMU_NO_INSTALL=1 forbids installing (an offline machine).
+# RISE_FMU_ONLY="ID ..." builds and packs only the models with those modelIdentifiers (with
+# PendulumPlant and RiseController among them: ClosedLoop.ssp is always written), and RISE_FMU_CROSS="FOLDER ..." only those cross
+# platforms (FMI 3.0 folder names, e.g. x86_64-windows; the host is always built: it runs the
+# describe binaries): a partial build for a test (tests/python/test_validate.py's
+# reproducibility check), never the project's archives.
 # Usage: scripts/build-fmus.sh [OUT_DIR]   (default: target/fmu)
 #        scripts/build-fmus.sh --tools      (only install/check the cross tools, as above, and
 #                                           print the platforms that can be built, one a line:
@@ -111,6 +116,9 @@ while read -r fmi2 fmi3 target prefix ext linker apt; do
     [[ "$prefix" == - ]] && prefix=""
     name="$fmi3"
     [[ "$fmi2" != - ]] && name="$fmi2"
+    if [[ "$target" != "$host" && -n "${RISE_FMU_CROSS+set}" ]] && ! grep -qxF "$fmi3" < <(tr ' ' '\n' <<<"$RISE_FMU_CROSS"); then
+        continue
+    fi
     if [[ "$target" == "$host" ]]; then
         platforms+=("$fmi2|$fmi3||$export_release|$prefix|$ext")
     elif why="$(provide "$name" "$target" "$linker" "$apt")"; then
@@ -136,6 +144,9 @@ fi
 # FMI 2.0 folder $staging/<id> and the FMI 3.0 folder $staging/fmi3/<id>.
 # A package that builds several FMUs (fmu-chain) picks one with the features of its row.
 while read -r package lib id describe extra; do
+    if [[ -n "${RISE_FMU_ONLY+set}" ]] && ! grep -qxF "$id" < <(tr ' ' '\n' <<<"$RISE_FMU_ONLY"); then
+        continue
+    fi
     dir="$staging/$id"
     dir3="$staging/fmi3/$id"
     features="$package/export"

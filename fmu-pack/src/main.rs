@@ -222,10 +222,29 @@ fn main() {
     }
 }
 
+/// The models to pack: every one of [`MODELS`], or those whose modelIdentifiers the
+/// environment variable `RISE_FMU_ONLY` lists (space-separated; scripts/build-fmus.sh's partial
+/// build for a test, which stages only those).
+fn selected() -> Result<Vec<&'static ModelCrate>, String> {
+    let Ok(only) = std::env::var("RISE_FMU_ONLY") else {
+        return Ok(MODELS.iter().collect());
+    };
+    let ids: Vec<&str> = only.split_whitespace().collect();
+    if let Some(bad) = ids.iter().find(|id| !MODELS.iter().any(|m| m.id == **id)) {
+        let known: Vec<&str> = MODELS.iter().map(|m| m.id).collect();
+        return Err(format!(
+            "RISE_FMU_ONLY names `{bad}`, which is not in fmu-pack's MODELS ({})",
+            known.join(", ")
+        ));
+    }
+    Ok(MODELS.iter().filter(|m| ids.contains(&m.id)).collect())
+}
+
 fn run(out: &Path, staging: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let models = selected()?;
     let mut packed = Vec::new();
-    for m in MODELS {
+    for &m in &models {
         let (md, fmu) = pack_fmi2(out, &staging.join(m.id))?;
         let id = md
             .co_simulation
@@ -246,7 +265,7 @@ fn run(out: &Path, staging: &Path) -> Result<(), String> {
             .iter()
             .find(|(i, _, _)| *i == id)
             .map(|(_, md, fmu)| (md, fmu.as_path()))
-            .ok_or_else(|| format!("ClosedLoop.ssp needs {id}, which is not in fmu-pack's MODELS"))
+            .ok_or_else(|| format!("ClosedLoop.ssp needs {id}, which is not in fmu-pack's MODELS or not in RISE_FMU_ONLY"))
     };
     let (plant, plant_fmu) = find(PLANT)?;
     let (controller, controller_fmu) = find(CONTROLLER)?;
@@ -258,7 +277,7 @@ fn run(out: &Path, staging: &Path) -> Result<(), String> {
     // FMI 3.0, after the FMI 2.0 archives and the SSP are complete: every model whose folder
     // was staged (build-fmus.sh has warned about the others).
     let out3 = out.join("fmi3");
-    for m in MODELS {
+    for &m in &models {
         let dir = staging.join("fmi3").join(m.id);
         let path = out3.join(format!("{}.fmu", m.id));
         if dir.is_dir() {

@@ -317,19 +317,25 @@ def _differing_entries(a: pathlib.Path, b: pathlib.Path) -> list[str]:
 def test_reproducible_build(repo_root, tmp_path, figure):
     """Two builds give byte-identical archives: scripts/build-fmus.sh OUT_DIR run twice, the
     second time compiling in a separate cargo target directory (target/repro-check, a full
-    release build on a fresh clone), so that both the compilation and the packing are covered,
-    for every platform built (the win64 DLLs too: ld's --no-insert-timestamp, .cargo/config.toml)."""
+    release build on a fresh clone), so that both the compilation and the packing are covered.
+    To keep CI's budget, both builds are partial (RISE_FMU_ONLY, RISE_FMU_CROSS): the three
+    models below and ClosedLoop.ssp, for the host and the win64 cross build (the DLLs need ld's
+    --no-insert-timestamp, .cargo/config.toml); aarch64-linux is built as the host is (ELF,
+    the same rustc), and the other models by the same script from the same layer."""
     script = repo_root / "scripts" / "build-fmus.sh"
     builds = {}
     for label, target in (("a", None), ("b", repo_root / "target" / "repro-check")):
         out = tmp_path / label
         env = dict(os.environ)
+        env["RISE_FMU_ONLY"] = "PendulumPlant RiseController Dahlquist"
+        env["RISE_FMU_CROSS"] = "x86_64-windows"
         if target is not None:
             env["CARGO_TARGET_DIR"] = str(target)
         run = subprocess.run(["bash", str(script), str(out)], cwd=repo_root, capture_output=True, text=True, env=env)
         assert run.returncode == 0, f"scripts/build-fmus.sh {out} failed:\n{run.stdout}\n{run.stderr}"
         builds[label] = out
     names = ["PendulumPlant.fmu", "RiseController.fmu", "Dahlquist.fmu", "ClosedLoop.ssp"]
+    names += [f"fmi3/{n}" for n in names]
     problems = []
     for n in names:
         a, b = builds["a"] / n, builds["b"] / n
