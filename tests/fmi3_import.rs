@@ -515,27 +515,6 @@ fn info_describes_an_fmi3_archive_as_imported() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `dir/MeBall3.fmu`: MeBall in FMI 3.0 (`tests/support/fmi3_ball.c`, which includes
-/// `me_ball.c`, and `fmi3_ball.xml`).
-fn me_ball3_fmu(dir: &Path) -> PathBuf {
-    let library = support::c_library("fmi3_ball.c");
-    let path = dir.join("MeBall3.fmu");
-    support::write_files_zip(
-        &path,
-        &[
-            (
-                "modelDescription.xml".to_owned(),
-                include_bytes!("support/fmi3_ball.xml").to_vec(),
-            ),
-            (
-                format!("binaries/{}/MeBall.so", cosim::fmu::PLATFORM3),
-                std::fs::read(library).expect("read the MeBall3 library"),
-            ),
-        ],
-    );
-    path
-}
-
 #[test]
 fn fmi3_model_exchange_events_and_terminate_simulation_equal_fmi2() {
     // The bouncing ball's state events, its time event and its terminateSimulation, through
@@ -544,7 +523,7 @@ fn fmi3_model_exchange_events_and_terminate_simulation_equal_fmi2() {
     let dir = scratch("ball");
     for args in [&[][..], &["--tolerance", "1e-8"][..]] {
         let fmi2 = simulate(&support::me_ball_fmu(&dir), &dir.join("b2.csv"), args);
-        let fmi3 = simulate(&me_ball3_fmu(&dir), &dir.join("b3.csv"), args);
+        let fmi3 = simulate(&support::me_ball3_fmu(&dir), &dir.join("b3.csv"), args);
         assert_same_bytes(&fmi2, &fmi3, &format!("MeBall {args:?}"));
         let text = String::from_utf8(fmi3).expect("UTF-8");
         let last = text.lines().last().expect("a last row");

@@ -72,6 +72,85 @@ fn the_closed_loop_isolated_is_bit_identical_to_in_process() {
     }
 }
 
+/// `simulate SYSTEM ARGS` in process and with `--isolate`: the two CSVs and stderrs, which
+/// must succeed.
+fn in_process_and_isolated(system: &Path, args: &[&str], dir: &Path, tag: &str) -> [Vec<u8>; 2] {
+    [false, true].map(|isolate| {
+        let out = dir.join(format!("{tag}-{isolate}.csv"));
+        let mut all = vec!["simulate", s(system), "-q", "-o", s(&out)];
+        all.extend_from_slice(args);
+        if isolate {
+            all.push("--isolate");
+        }
+        let o = rise_cosim(&all, dir);
+        assert_eq!(code(&o), 0, "{tag} (isolate: {isolate}): {}", stderr(&o));
+        fs::read(&out).expect("read the CSV")
+    })
+}
+
+#[test]
+fn fmi3_and_model_exchange_components_isolated_are_bit_identical_to_in_process() {
+    // The worker makes the component the master would (an FMI 3.0 instance, a Model
+    // Exchange FMU behind its own integrator) and serves the same calls.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let ssp3 = project_fmus::ssp3_path();
+    let ssp2 = project_fmus::ssp_path();
+    let short = ["--scenario", "fig2-rise", "--stop-time", "0.3"];
+    let cases: [(&Path, Vec<&str>, &str); 4] = [
+        (
+            &ssp3,
+            [&short[..], &["--algorithm", "jacobi"]].concat(),
+            "fmi3-cs-jacobi",
+        ),
+        (
+            &ssp3,
+            [&short[..], &["--interface", "plant=me"]].concat(),
+            "fmi3-plant-me",
+        ),
+        (
+            &ssp2,
+            [&short[..], &["--interface", "me"]].concat(),
+            "fmi2-me-me",
+        ),
+        (
+            &ssp3,
+            [&short[..], &["--interface", "me", "--algorithm", "jacobi"]].concat(),
+            "fmi3-me-me-jacobi",
+        ),
+    ];
+    for (system, args, tag) in &cases {
+        let [local, isolated] = in_process_and_isolated(system, args, dir.path(), tag);
+        assert_eq!(
+            Results::read_csv(dir.path().join(format!("{tag}-true.csv")))
+                .expect("read")
+                .time()
+                .len(),
+            301,
+            "{tag}"
+        );
+        assert!(local == isolated, "{tag}: the isolated CSV differs");
+    }
+    // The bouncing balls (FMI 2.0 and 3.0 Model Exchange only): state events, a time event
+    // and terminateSimulation, which ends the isolated run at the same row.
+    let balls = [
+        support::me_ball_fmu(dir.path()),
+        support::me_ball3_fmu(dir.path()),
+    ];
+    for (ball, tag) in balls.iter().zip(["ball2", "ball3"]) {
+        let args = ["--stop-time", "10", "--step", "0.01", "--tolerance", "1e-9"];
+        let [local, isolated] = in_process_and_isolated(ball, &args, dir.path(), tag);
+        let rows = Results::read_csv(dir.path().join(format!("{tag}-true.csv")))
+            .expect("read")
+            .time()
+            .len();
+        assert!(
+            rows > 1 && rows < 1001,
+            "{tag}: {rows} rows: the ball did not end the run"
+        );
+        assert!(local == isolated, "{tag}: the isolated CSV differs");
+    }
+}
+
 #[test]
 fn a_crash_in_fmi2_do_step_fails_the_run_with_its_instance_call_time_and_signal() {
     let dir = tempfile::tempdir().expect("tempdir");

@@ -162,13 +162,6 @@ pub enum Error {
         /// The file.
         file: PathBuf,
     },
-    /// Something this master does not do for this component.
-    Unsupported {
-        /// The instance.
-        instance: String,
-        /// What was asked for.
-        what: String,
-    },
     /// The interface asked for (`--interface`) is not one the FMU offers.
     InterfaceNotOffered {
         /// The model description.
@@ -397,9 +390,6 @@ impl fmt::Display for Error {
                 "{}: the FMU has neither a <CoSimulation> nor a <ModelExchange> element",
                 file.display()
             ),
-            Error::Unsupported { instance, what } => {
-                write!(f, "instance `{instance}`: {what} is not supported")
-            }
             Error::InterfaceNotOffered {
                 file,
                 instance,

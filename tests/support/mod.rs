@@ -235,6 +235,27 @@ pub fn me_ball_fmu(dir: &Path) -> PathBuf {
     path
 }
 
+/// `dir/MeBall3.fmu`: MeBall in FMI 3.0, Model Exchange only (`fmi3_ball.c`, which
+/// includes `me_ball.c`, and `fmi3_ball.xml`).
+pub fn me_ball3_fmu(dir: &Path) -> PathBuf {
+    let library = c_library("fmi3_ball.c");
+    let path = dir.join("MeBall3.fmu");
+    write_files_zip(
+        &path,
+        &[
+            (
+                "modelDescription.xml".to_owned(),
+                include_bytes!("fmi3_ball.xml").to_vec(),
+            ),
+            (
+                format!("binaries/{}/MeBall.so", cosim::fmu::PLATFORM3),
+                fs::read(library).expect("read the MeBall3 library"),
+            ),
+        ],
+    );
+    path
+}
+
 /// `dir/Inputs.fmu`: the FMI 2.0 Co-Simulation test FMU with Real, Integer and Boolean
 /// inputs (`in_fmu.c`, `in_fmu.xml`).
 pub fn inputs_fmu(dir: &Path) -> PathBuf {

@@ -12,8 +12,12 @@
 //! a [`Slave::Worker`] instead of a [`Slave::Local`]: it spawns the command with one end of
 //! a Unix socket pair as the child's standard input (the child's standard output goes to
 //! the master's standard error, so an FMU that prints cannot corrupt the protocol), and
-//! the worker loads the FMU's binary from the folder the master extracted, calls
-//! `fmi2Instantiate` and serves calls until the master closes the socket.
+//! the worker opens the FMU from the folder the master extracted
+//! ([`Fmu::from_unpacked_dir`]), makes the [`Slave`] the master would make in process for
+//! the component's interface (FMI 2.0 or 3.0, Co-Simulation, or Model Exchange behind the
+//! worker's own [`MeStepper`]) and serves its calls until the master closes the socket. The
+//! protocol is thus the version-neutral interface (its calls are named as FMI 2.0's, and so
+//! is the call a worker died in).
 //!
 //! # Protocol ([`wire`])
 //!
@@ -46,6 +50,10 @@
 //! per type at the end of a batch; a call trace shows the calls as the FMU receives them.
 //! Should one of those gets fail, the FMU is not prefetched from again until fmi2Reset,
 //! and the master's own get meets the failure as in process.
+//!
+//! A Model Exchange component is not prefetched from: a get there may finish a time event
+//! left pending at the end of the step ([`crate::me`]), so it must come after the inputs the
+//! master sets, as in process.
 //!
 //! The FMU's log messages and the call trace are sent as they happen, ahead of the
 //! reply, and reach the master's [`LogSink`](crate::fmi2::LogSink) and
@@ -181,9 +189,10 @@ impl Slave {
         )
     }
 
-    /// Instantiates `fmu` as `name` for `interface`: Co-Simulation in this process, or in a
-    /// worker started with `isolate`; Model Exchange in this process (isolation is not
-    /// offered for it), behind a [`MeStepper`]. `trace` traces every call
+    /// Instantiates `fmu` as `name` for `interface`, in this process or, with `isolate`, in
+    /// a worker process started with that command, which makes the same [`Slave`] there
+    /// (FMI 2.0 or 3.0, Co-Simulation or Model Exchange behind its [`MeStepper`]) and
+    /// serves its calls ([`Slave::Worker`]). `trace` traces every call
     /// ([`Instance::set_call_trace`]).
     pub fn instantiate_as(
         fmu: &Fmu,
@@ -194,56 +203,31 @@ impl Slave {
         trace: Option<CallTrace>,
         isolate: Option<&WorkerCommand>,
     ) -> Result<Slave, Error> {
-        if fmu.fmi_version() == FmiVersion::Fmi3 {
-            if isolate.is_some() {
-                return Err(Error::Unsupported {
-                    instance: name.to_owned(),
-                    what: "running an FMI 3.0 component in a worker process (--isolate)".to_owned(),
-                });
-            }
-            let mut inst = fmu.instantiate3(interface, name, logging_on, log_sink)?;
-            inst.set_call_trace(trace);
-            if interface == Interface::ModelExchange {
-                let md = fmu.model_description();
-                let states = md.model_structure.derivatives.len();
-                let indicators = md.number_of_event_indicators.unwrap_or(0) as usize;
-                return Ok(Slave::Me(Box::new(MeStepper::new(
-                    Box::new(inst),
-                    states,
-                    indicators,
-                ))));
-            }
-            return Ok(Slave::Fmi3(Box::new(inst)));
+        if let Some(command) = isolate {
+            return Ok(Slave::Worker(WorkerInstance::spawn(
+                command, fmu, interface, name, logging_on, log_sink, trace,
+            )?));
         }
-        if interface == Interface::ModelExchange {
-            if isolate.is_some() {
-                return Err(Error::Unsupported {
-                    instance: name.to_owned(),
-                    what: "running a Model Exchange component in a worker process (--isolate)"
-                        .to_owned(),
-                });
-            }
-            let mut inst = fmu.instantiate_as(interface, name, logging_on, log_sink)?;
-            inst.set_call_trace(trace);
+        let me = |inst: Box<dyn crate::me::ModelExchange>| {
             let md = fmu.model_description();
             let states = md.model_structure.derivatives.len();
             let indicators = md.number_of_event_indicators.unwrap_or(0) as usize;
-            return Ok(Slave::Me(Box::new(MeStepper::new(
-                Box::new(inst),
-                states,
-                indicators,
-            ))));
+            Slave::Me(Box::new(MeStepper::new(inst, states, indicators)))
+        };
+        if fmu.fmi_version() == FmiVersion::Fmi3 {
+            let mut inst = fmu.instantiate3(interface, name, logging_on, log_sink)?;
+            inst.set_call_trace(trace);
+            return Ok(match interface {
+                Interface::ModelExchange => me(Box::new(inst)),
+                Interface::CoSimulation => Slave::Fmi3(Box::new(inst)),
+            });
         }
-        match isolate {
-            None => {
-                let mut inst = fmu.instantiate(name, logging_on, log_sink)?;
-                inst.set_call_trace(trace);
-                Ok(Slave::Local(inst))
-            }
-            Some(command) => Ok(Slave::Worker(WorkerInstance::spawn(
-                command, fmu, name, logging_on, log_sink, trace,
-            )?)),
-        }
+        let mut inst = fmu.instantiate_as(interface, name, logging_on, log_sink)?;
+        inst.set_call_trace(trace);
+        Ok(match interface {
+            Interface::ModelExchange => me(Box::new(inst)),
+            Interface::CoSimulation => Slave::Local(inst),
+        })
     }
 
     /// The instance name.

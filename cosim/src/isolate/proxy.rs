@@ -14,6 +14,7 @@ use std::time::Duration;
 
 use super::WorkerCommand;
 use super::wire::{self, Malformed, Reader, Scalar, op};
+use crate::component::Interface;
 use crate::error::Error;
 use crate::fmi2::{
     CallTrace, FmiError, FmiErrorKind, LogRecord, LogSink, SYMBOLS, Status, StatusKind,
@@ -25,6 +26,8 @@ use crate::fmu::Fmu;
 /// the instance and exits, and reaps the process.
 pub struct WorkerInstance {
     name: String,
+    /// The interface the worker instantiated (its Model Exchange is not prefetched from).
+    interface: Interface,
     child: Child,
     writer: UnixStream,
     reader: BufReader<UnixStream>,
@@ -110,15 +113,25 @@ impl std::fmt::Debug for WorkerInstance {
 const EXIT_GRACE: Duration = Duration::from_secs(5);
 
 impl WorkerInstance {
-    /// Starts `command`, has it load `fmu`'s binary and instantiate it as `name`.
+    /// Starts `command`, has it open `fmu` from the folder it is unpacked in and
+    /// instantiate it as `name` for `interface` (FMI 2.0 or 3.0; a Model Exchange one
+    /// behind the worker's own [`crate::me::MeStepper`]).
     pub(super) fn spawn(
         command: &WorkerCommand,
         fmu: &Fmu,
+        interface: Interface,
         name: &str,
         logging_on: bool,
         log_sink: LogSink,
         trace: Option<CallTrace>,
     ) -> Result<WorkerInstance, Error> {
+        if !fmu.offers(interface) {
+            return Err(Error::InterfaceNotOffered {
+                file: fmu.source().join("modelDescription.xml"),
+                instance: Some(name.to_owned()),
+                interface,
+            });
+        }
         let library = fmu.library_path();
         let fail = |message: String| Error::Instantiate {
             library: library.to_path_buf(),
@@ -149,6 +162,7 @@ impl WorkerInstance {
             .map_err(|e| fail(format!("cannot use the worker's socket: {e}")))?;
         let mut w = WorkerInstance {
             name: name.to_owned(),
+            interface,
             child,
             writer: ours,
             reader: BufReader::new(reader),
@@ -167,10 +181,15 @@ impl WorkerInstance {
             round_trips: 0,
         };
         wire::begin(&mut w.send, wire::INSTANTIATE);
-        wire::put_bytes(&mut w.send, library.as_os_str().as_bytes());
+        wire::put_bytes(&mut w.send, fmu.unpacked_dir().as_os_str().as_bytes());
+        wire::put_u8(
+            &mut w.send,
+            match interface {
+                Interface::CoSimulation => 0,
+                Interface::ModelExchange => 1,
+            },
+        );
         wire::put_str(&mut w.send, name);
-        wire::put_str(&mut w.send, &fmu.model_description().guid);
-        wire::put_str(&mut w.send, fmu.resource_uri());
         wire::put_u8(&mut w.send, u8::from(logging_on));
         wire::put_u8(&mut w.send, u8::from(w.trace.is_some()));
         wire::end(&mut w.send);
@@ -232,8 +251,17 @@ impl WorkerInstance {
     /// is then served here, without a round trip, as long as no other call has been made
     /// (any call, a set included, makes the values stale: an output may depend on an input
     /// directly). Empty lists: no prefetching.
+    ///
+    /// A Model Exchange component is never prefetched from: a get there is not free of
+    /// effects (it finishes a time event left pending at the end of a step with the inputs
+    /// set so far, [`crate::me`]), so its gets are made when the master makes them, after
+    /// the inputs it sets, as in process.
     pub fn set_prefetch(&mut self, reals: &[u32], integers: &[u32], booleans: &[u32]) {
         self.settle();
+        if self.interface == Interface::ModelExchange {
+            self.prefetch = None;
+            return;
+        }
         let sorted = |vrs: &[u32]| {
             let mut v = vrs.to_vec();
             v.sort_unstable();

@@ -8,11 +8,11 @@ use std::os::unix::net::UnixStream;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 
+use super::Slave;
 use super::wire::{self, Malformed, Reader, op};
-use crate::fmi2::{
-    CallTrace, Capabilities, FMI2_CO_SIMULATION, FmiError, FmiErrorKind, Instance, InstantiateArgs,
-    Library, LogRecord, LogSink, Status, StatusKind,
-};
+use crate::component::Interface;
+use crate::fmi2::{CallTrace, FmiError, FmiErrorKind, LogRecord, LogSink, Status, StatusKind};
+use crate::fmu::Fmu;
 
 /// Why serving stopped early.
 enum Stop {
@@ -74,34 +74,34 @@ fn run(stream: UnixStream) -> Result<(), Stop> {
     if r.u8()? != wire::INSTANTIATE {
         return Err(Malformed("the first message is not an instantiation").into());
     }
-    let library_path = Path::new(OsStr::from_bytes(r.bytes()?)).to_path_buf();
+    let dir = Path::new(OsStr::from_bytes(r.bytes()?)).to_path_buf();
+    let interface = match r.u8()? {
+        0 => Interface::CoSimulation,
+        1 => Interface::ModelExchange,
+        _ => return Err(Malformed("an unknown interface").into()),
+    };
     let name = r.str()?.to_owned();
-    let guid = r.str()?.to_owned();
-    let resources = r.str()?.to_owned();
     let logging_on = r.bool()?;
     let tracing = r.bool()?;
-    // The worker serves the common and Co-Simulation calls only: the optional functions
-    // (FMU states, derivatives) are not resolved, so a binary without them runs here too.
-    let serves = Capabilities {
-        co_simulation: true,
-        ..Capabilities::default()
-    };
-    let made = Library::load_with(&library_path, &serves, None).and_then(|library| {
-        Instance::instantiate(
-            &library,
-            InstantiateArgs {
-                instance_name: &name,
-                fmu_type: FMI2_CO_SIMULATION,
-                guid: &guid,
-                resource_location: &resources,
-                visible: false,
-                logging_on,
-                log_sink: log_sink(&out),
-            },
-        )
+    // The FMU as the master opened it: its binary loaded by the capability flags (so a
+    // binary without the optional functions runs here too), the instance the master's
+    // own would be, in this process. The master extracted the folder and keeps it.
+    let trace = tracing.then(|| call_trace(&out));
+    let made = Fmu::from_unpacked_dir(&dir).and_then(|fmu| {
+        let slave = Slave::instantiate_as(
+            &fmu,
+            interface,
+            &name,
+            logging_on,
+            log_sink(&out),
+            trace,
+            None,
+        )?;
+        Ok((fmu, slave))
     });
-    let mut instance = match made {
-        Ok(i) => i,
+    // `_fmu` lives as long as the instance: the binaries stay loaded until it is freed.
+    let (_fmu, mut instance) = match made {
+        Ok(made) => made,
         Err(e) => {
             wire::begin(&mut reply, wire::NOT_INSTANTIATED);
             match e {
@@ -119,9 +119,6 @@ fn run(stream: UnixStream) -> Result<(), Stop> {
             return Ok(());
         }
     };
-    if tracing {
-        instance.set_call_trace(Some(call_trace(&out)));
-    }
     wire::begin(&mut reply, wire::INSTANTIATED);
     wire::end(&mut reply);
     send(&out, &reply)?;
@@ -167,7 +164,7 @@ fn status_kind(raw: u8) -> Result<StatusKind, Malformed> {
 /// last call's status and values, or the first failure. A batch that ends with
 /// [`op::PREFETCH`] sends that reply on `out` first and leaves the `PREFETCHED` frame.
 fn batch(
-    inst: &mut Instance,
+    inst: &mut Slave,
     r: &mut Reader<'_>,
     reply: &mut Vec<u8>,
     s: &mut Scratch,
@@ -300,7 +297,7 @@ fn batch(
 /// The `PREFETCHED` frame (without its length) in `reply`: the values of the prefetch's
 /// value references, read only when the call before returned fmi2OK or fmi2Warning (raw
 /// status `before`; after fmi2Pending, say, the FMU may not be read).
-fn prefetch(inst: &mut Instance, before: u8, reply: &mut Vec<u8>, s: &mut Scratch) {
+fn prefetch(inst: &mut Slave, before: u8, reply: &mut Vec<u8>, s: &mut Scratch) {
     wire::begin(reply, wire::PREFETCHED);
     let readable = [Status::Ok, Status::Warning]
         .iter()

@@ -8,14 +8,15 @@
 
 use std::io::{self, Read};
 
-/// Master → worker: load the library and instantiate (the first frame).
+/// Master → worker: open the FMU unpacked in a folder and instantiate it for an interface
+/// (the first frame: the folder, the interface, the instance name, loggingOn, tracing).
 pub(crate) const INSTANTIATE: u8 = 1;
 /// Master → worker: a batch of calls, executed in order up to the first failure.
 pub(crate) const BATCH: u8 = 2;
 
 /// Worker → master: the instance is made.
 pub(crate) const INSTANTIATED: u8 = 1;
-/// Worker → master: loading or fmi2Instantiate failed (a message follows).
+/// Worker → master: loading or the instantiation failed (a message follows).
 pub(crate) const NOT_INSTANTIATED: u8 = 2;
 /// Worker → master: one message the FMU logged.
 pub(crate) const LOG: u8 = 3;
