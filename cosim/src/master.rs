@@ -384,26 +384,7 @@ impl Master {
             row[j + 1] = f64::NAN;
         }
         let prefetch = plan::prefetch(system.components().len(), &transfers, &records);
-        let instance_names: Vec<&str> = system.components().iter().map(|c| &*c.name).collect();
-        if let Some((name, closest)) = options
-            .interfaces
-            .unknown_instances(&instance_names)
-            .first()
-        {
-            return Err(Error::Setting {
-                origin: format!("interface of `{name}`"),
-                message: format!(
-                    "the system {} has no component `{name}`{}",
-                    system.file().display(),
-                    closest.map_or_else(String::new, |c| format!("; did you mean `{c}`?"))
-                ),
-            });
-        }
-        let interfaces = system
-            .components()
-            .iter()
-            .map(|c| options.interfaces.resolve(&c.name, &c.fmu))
-            .collect::<Result<Vec<_>, Error>>()?;
+        let interfaces = system.interfaces(&options.interfaces)?;
         let tolerances = system
             .components()
             .iter()

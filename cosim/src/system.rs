@@ -26,6 +26,7 @@ use model_description::{
 };
 
 use crate::archive::{self, ExtractedArchive};
+use crate::component::{Interface, InterfaceChoice};
 use crate::error::Error;
 use crate::fmu::Fmu;
 use crate::ssp::{self, ParameterBinding, ParameterValue, SystemDescription};
@@ -513,6 +514,29 @@ impl System {
             });
         }
         Ok(out)
+    }
+
+    /// Each component's interface under `choice` (`--interface`), in component order: a
+    /// per-instance choice naming no component is [`Error::Setting`] with the closest name,
+    /// one the FMU does not offer [`Error::InterfaceNotOffered`]. What
+    /// [`Master::new`](crate::master::Master::new) runs, for a front end to check a
+    /// choice before any run (a sweep).
+    pub fn interfaces(&self, choice: &InterfaceChoice) -> Result<Vec<Interface>, Error> {
+        let names: Vec<&str> = self.components.iter().map(|c| &*c.name).collect();
+        if let Some((name, closest)) = choice.unknown_instances(&names).first() {
+            return Err(Error::Setting {
+                origin: format!("interface of `{name}`"),
+                message: format!(
+                    "the system {} has no component `{name}`{}",
+                    self.file().display(),
+                    closest.map_or_else(String::new, |c| format!("; did you mean `{c}`?"))
+                ),
+            });
+        }
+        self.components
+            .iter()
+            .map(|c| choice.resolve(&c.name, &c.fmu))
+            .collect()
     }
 
     /// The system's name (the SSD's `System name`, or the FMU's `modelName`).

@@ -162,6 +162,17 @@ def _time(name: str, value: Optional[float]) -> Optional[float]:
         raise TypeError(f"{name} must be a number, not {value!r}") from None
 
 
+def _interfaces(interface: Optional[Union[str, Mapping[str, str]]]) -> List[str]:
+    """The command line's ``--interface`` values of an ``interface`` argument."""
+    if interface is None:
+        return []
+    if isinstance(interface, str):
+        return [interface]
+    if isinstance(interface, Mapping):
+        return [f"{k}={v}" for k, v in interface.items()]
+    raise TypeError(f"interface must be a str or a dict, not {interface!r}")
+
+
 def _arrays(raw: Any) -> Dict[str, np.ndarray]:
     columns, data, rows, text = raw
     values = np.frombuffer(data, dtype=np.float64)
@@ -267,14 +278,7 @@ def simulate(
         columns = [str(c) for c in columns]
     if not isinstance(algorithm, str):
         raise TypeError(f"algorithm must be a str, not {algorithm!r}")
-    if interface is None:
-        interfaces = []
-    elif isinstance(interface, str):
-        interfaces = [interface]
-    elif isinstance(interface, Mapping):
-        interfaces = [f"{k}={v}" for k, v in interface.items()]
-    else:
-        raise TypeError(f"interface must be a str or a dict, not {interface!r}")
+    interfaces = _interfaces(interface)
     input_path, input_dir = _input_file(input)
     try:
         raw, lines = _native.simulate(

@@ -35,7 +35,11 @@ def report_values(
 ) -> List[Tuple[str, Optional[float]]]: ...
 def scenario_table() -> List[Tuple[str, str, List[str], float, float, float]]: ...
 def sweep_describe(
-    text: str, file: Union[str, PathLike[str]], shard: Optional[str] = None
+    text: str,
+    file: Union[str, PathLike[str]],
+    shard: Optional[str] = None,
+    interface: Sequence[str] = ...,
+    tolerance: Optional[float] = None,
 ) -> Tuple[str, int, List[int], List[Tuple[str, str]]]: ...
 def sweep_run(
     text: str,
@@ -43,5 +47,7 @@ def sweep_run(
     ids: Sequence[int],
     jobs: int,
     system: Optional[Union[str, PathLike[str]]] = None,
+    interface: Sequence[str] = ...,
+    tolerance: Optional[float] = None,
 ) -> List[Tuple[str, str, list]]: ...
 def spec_toml(spec: dict) -> str: ...

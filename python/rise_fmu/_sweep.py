@@ -92,14 +92,22 @@ def _str_dtype(pd: Any) -> Any:
         return object
 
 
-def _run_chunk(text: str, file: str, system: Optional[str], ids: List[int], jobs: int):
+def _run_chunk(
+    text: str,
+    file: str,
+    system: Optional[str],
+    ids: List[int],
+    jobs: int,
+    interfaces: Sequence[str] = (),
+    tolerance: Optional[float] = None,
+):
     """One Dask task: runs `ids` in this (worker) process with the engine and returns their
     frame. ``system == "bundled"`` means this process's own bundled ClosedLoop.ssp."""
     if system == _BUNDLED:
         from . import ssp_path
 
         system = ssp_path()
-    return _frame(_native.sweep_run(text, file, ids, jobs, system))
+    return _frame(_native.sweep_run(text, file, ids, jobs, system, list(interfaces), tolerance))
 
 
 def _cores() -> int:
@@ -124,6 +132,8 @@ def sweep(
     shard: Union[str, Sequence[int], None] = None,
     client: Any = None,
     chunk_size: Optional[int] = None,
+    interface: Optional[Union[str, Mapping[str, str]]] = None,
+    tolerance: Optional[float] = None,
 ) -> "pandas.DataFrame":
     """Run a sweep, as ``rise-cosim sweep``, and return its table as a pandas DataFrame.
 
@@ -153,6 +163,15 @@ def sweep(
         in run order: the table equals the local one and the command line's.
     chunk_size:
         Runs per Dask task. Default: the runs spread over 4 chunks per worker thread.
+    interface:
+        The FMI interface of FMUs that offer both, as :func:`rise_fmu.simulate`'s and
+        ``rise-cosim sweep --interface``: ``"cs"`` or ``"me"`` for every component, or
+        ``{"plant": "me"}`` per instance. Default: Co-Simulation where offered. Checked
+        against the system before the first run.
+    tolerance:
+        Passed to every FMU's fmi2SetupExperiment (fmi3EnterInitializationMode), and the
+        Model Exchange integrator's tolerance, as ``rise-cosim sweep --tolerance``.
+        Default: each FMU's DefaultExperiment tolerance.
 
     Returns
     -------
@@ -170,7 +189,8 @@ def sweep(
     SpecError
         A spec that cannot be used (naming its file and line, with suggestions).
     LoadError, SettingError
-        A system that cannot be loaded, a bad shard.
+        A system that cannot be loaded, a bad shard, an interface the system's FMUs do not
+        offer or naming no component, a tolerance that is not a positive number.
     KeyboardInterrupt
         Ctrl-C: the local sweep stops after the runs in flight; a Dask sweep cancels its
         tasks.
@@ -184,14 +204,18 @@ def sweep(
         raise ValueError(f"jobs must be a positive int, not {jobs!r}")
     if chunk_size is not None and (not isinstance(chunk_size, int) or chunk_size < 1):
         raise ValueError(f"chunk_size must be a positive int, not {chunk_size!r}")
+    from . import _interfaces, _time
+
+    interfaces = _interfaces(interface)
+    tol = _time("tolerance", tolerance)
     try:
-        system, _runs, ids, columns = _native.sweep_describe(text, file, shard_text)
+        system, _runs, ids, columns = _native.sweep_describe(text, file, shard_text, interfaces, tol)
     except SpecError as e:
         if isinstance(spec, Mapping):
             e.spec_toml = text
         raise
     if client is None:
-        return _frame(_native.sweep_run(text, file, ids, jobs or _cores()))
+        return _frame(_native.sweep_run(text, file, ids, jobs or _cores(), None, interfaces, tol))
 
     from . import ssp_path
 
@@ -210,6 +234,8 @@ def sweep(
             worker_system,
             chunk,
             jobs or 1,
+            interfaces,
+            tol,
             retries=RETRIES,
             pure=False,
             key=f"rise_fmu-sweep-chunk-{i}-{os.urandom(6).hex()}",

@@ -90,7 +90,7 @@ pub(crate) fn with_exit_code(py: Python<'_>, err: PyErr, code: u8) -> PyErr {
     err
 }
 
-fn setting_error(py: Python<'_>, message: String) -> PyErr {
+pub(crate) fn setting_error(py: Python<'_>, message: String) -> PyErr {
     with_exit_code(py, SettingError::new_err(message), 3)
 }
 

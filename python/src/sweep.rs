@@ -140,20 +140,59 @@ fn parse_shard(py: Python<'_>, shard: Option<&str>) -> PyResult<Option<Shard>> {
         .map_err(|m| with_exit_code(py, crate::SettingError::new_err(format!("shard: {m}")), 3))
 }
 
+/// The engine's options of a sweep's runs: the interfaces (`--interface` values) and the
+/// tolerance (`--tolerance`), checked as `rise_fmu.simulate` checks them.
+#[derive(Debug, Clone, PartialEq)]
+struct RunSettings {
+    interfaces: cosim::InterfaceChoice,
+    tolerance: Option<f64>,
+}
+
+impl RunSettings {
+    fn parse(py: Python<'_>, interface: &[String], tolerance: Option<f64>) -> PyResult<Self> {
+        let mut interfaces = cosim::InterfaceChoice::default();
+        for spec in interface {
+            interfaces
+                .add(spec)
+                .map_err(|m| crate::setting_error(py, format!("interface {spec:?}: {m}")))?;
+        }
+        if let Some(t) = tolerance
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(crate::setting_error(
+                py,
+                format!("tolerance must be a positive number, not {t}"),
+            ));
+        }
+        Ok(RunSettings {
+            interfaces,
+            tolerance,
+        })
+    }
+}
+
 /// Checks a spec against its system as `rise-cosim sweep` does before its first run, and
 /// describes the sweep: `(system, runs, ids, columns)` with `system` the resolved system
 /// path, `ids` those of `shard` ("K/N") in increasing order, `columns` `(name, kind)` pairs.
+/// `interface` is checked against the system (an instance it names, the interfaces its
+/// FMUs offer), as the first run would, and `tolerance` must be positive.
 #[pyfunction]
-#[pyo3(signature = (text, file, shard=None))]
+#[pyo3(signature = (text, file, shard=None, interface=Vec::new(), tolerance=None))]
 pub fn sweep_describe<'py>(
     py: Python<'py>,
     text: &str,
     file: PathBuf,
     shard: Option<&str>,
+    interface: Vec<String>,
+    tolerance: Option<f64>,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let shard = parse_shard(py, shard)?;
+    let settings = RunSettings::parse(py, &interface, tolerance)?;
     let described = py.detach(|| -> Result<_, SetupError> {
         let s = setup(text, &file, None)?;
+        s.system
+            .interfaces(&settings.interfaces)
+            .map_err(SetupError::Engine)?;
         let system_path = s.spec.system.clone();
         let plan =
             Plan::new(&s.system, s.spec, s.baseline, s.metrics).map_err(SetupError::Engine)?;
@@ -234,10 +273,12 @@ enum RunError {
 
 /// Runs the ids `ids` of a spec on `jobs` threads, with the GIL released, and returns the
 /// table's columns as `[(name, kind, values)]`, rows in run order. `system` replaces the
-/// spec's system (a worker's own copy of the bundled ClosedLoop.ssp). Ctrl-C (checked as
+/// spec's system (a worker's own copy of the bundled ClosedLoop.ssp); `interface` and
+/// `tolerance` are `rise-cosim sweep`'s `--interface` and `--tolerance`. Ctrl-C (checked as
 /// rows arrive, every 50 ms at most) stops it after the runs in flight.
 #[pyfunction]
-#[pyo3(signature = (text, file, ids, jobs, system=None))]
+#[pyo3(signature = (text, file, ids, jobs, system=None, interface=Vec::new(), tolerance=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn sweep_run<'py>(
     py: Python<'py>,
     text: &str,
@@ -245,9 +286,12 @@ pub fn sweep_run<'py>(
     ids: Vec<u64>,
     jobs: usize,
     system: Option<PathBuf>,
+    interface: Vec<String>,
+    tolerance: Option<f64>,
 ) -> PyResult<Bound<'py, PyList>> {
+    let settings = RunSettings::parse(py, &interface, tolerance)?;
     let result = py.detach(|| -> Result<_, RunError> {
-        let mut chunk = Chunk::take(text, &file, system.as_deref(), jobs.max(1))?;
+        let mut chunk = Chunk::take(text, &file, system.as_deref(), jobs.max(1), settings)?;
         let out = chunk.run(&ids);
         chunk.give_back();
         out
@@ -271,14 +315,15 @@ pub fn sweep_run<'py>(
 type Frame = (Vec<(String, Kind)>, Vec<Values>);
 
 /// What identifies a chunk's set-up: the spec's text and file, the system that replaces its
-/// own, the workers, and the stamp of the system's archive (a rebuilt archive is loaded
-/// anew).
+/// own, the workers, the stamp of the system's archive (a rebuilt archive is loaded anew),
+/// and the interfaces and tolerance (the workers' masters are made with them).
 type ChunkKey = (
     String,
     PathBuf,
     Option<PathBuf>,
     usize,
     Option<(u64, u64, u64, i64, i64, i64, i64)>,
+    RunSettings,
 );
 
 /// A sweep's set-up kept from one `sweep_run` call to the next in this process: the loaded
@@ -318,6 +363,7 @@ impl Chunk {
         file: &Path,
         system: Option<&Path>,
         jobs: usize,
+        settings: RunSettings,
     ) -> Result<Chunk, RunError> {
         let spec = Spec::parse_with_extensions(text, file, &[rise_cosim::tune_opt::SPEC_SECTION])
             .map_err(|e| RunError::Setup(SetupError::Engine(e)))?;
@@ -328,6 +374,7 @@ impl Chunk {
             system.map(Path::to_path_buf),
             jobs,
             archive_stamp(&system_path),
+            settings,
         );
         {
             let mut kept = CHUNKS.lock().unwrap_or_else(|p| p.into_inner());
@@ -369,8 +416,11 @@ impl Chunk {
             )));
         }
         let cols = columns(&plan, &s.system);
+        let settings = &self.key.5;
         let options = Options {
             log_sink: cosim::fmi2::null_sink(),
+            interfaces: settings.interfaces.clone(),
+            tolerance: settings.tolerance,
             ..Options::default()
         };
         let mut rows: Vec<(u64, String)> = Vec::with_capacity(ids.len());

@@ -184,3 +184,65 @@ def test_a_worker_killed_mid_sweep(dask_client, tmp_path):
         time.sleep(0.2)
     after = dask_client.run(os.getpid)
     assert before[victim] not in after.values()
+
+
+# The interface and the tolerance reach the engine as the command line's --interface and
+# --tolerance: the bundled loop with its plant in Model Exchange (integrated by the engine),
+# and an FMI 3.0 archive alone in Model Exchange. Short runs: 0.3 s in 10 ms steps, long
+# enough for the integrator's tolerance to change its steps (the default, the FMUs' 1e-10,
+# against 1e-5).
+ME_SPEC = """\
+system = "{system}"
+{scenario}stop_time = 0.3
+step = 0.01
+samples = 2
+seed = 3
+
+[sample]
+"{plant}.m[1]" = {{ uniform = [0.09, 0.11] }}
+
+[metrics]
+final_q1 = "final({plant}.q[1])"
+final_qdot2 = "final({plant}.qdot[2])"
+"""
+
+
+@pytest.mark.parametrize(
+    "case",
+    ["loop-plant-me", "fmi3-plant-me"],
+)
+def test_interface_and_tolerance_are_the_clis(cli, tmp_path, dask_client, case):
+    if case == "loop-plant-me":
+        system, plant, scenario = rise_fmu.ssp_path(), "plant", 'scenario = "fig4-tracking"\n'
+        interface, flag = {"plant": "me"}, "plant=me"
+    else:
+        system, plant, scenario = rise_fmu.fmu_path("PendulumPlant", fmi_version=3), "PendulumPlant", ""
+        interface, flag = "me", "me"
+    spec = tmp_path / "me.toml"
+    spec.write_text(ME_SPEC.format(system=system, plant=plant, scenario=scenario))
+    tables = {}
+    for tol in (None, 1e-5):
+        out = tmp_path / f"runs-{tol}.csv"
+        args = ["sweep", spec, "-o", out, "-q", "--interface", flag]
+        if tol is not None:
+            args += ["--tolerance", repr(tol)]
+        run_cli(cli, *args)
+        df = rise_fmu.sweep(spec, jobs=2, interface=interface, tolerance=tol)
+        assert (df["status"] == "ok").all(), df["error"].tolist()
+        assert_frame_is_cli_table(df, out)
+        tables[tol] = df
+    # The tolerance is the Model Exchange integrator's: the runs differ (a little) with it.
+    assert not tables[None]["final_qdot2"].equals(tables[1e-5]["final_qdot2"])
+    assert (tables[None]["final_q1"] - tables[1e-5]["final_q1"]).abs().max() < 1e-6
+    # On the cluster, each worker's masters get the same interface and tolerance.
+    df = rise_fmu.sweep(spec, client=dask_client, chunk_size=1, interface=interface, tolerance=1e-5)
+    assert_frames_identical(df, tables[1e-5])
+
+
+def test_interface_and_tolerance_refusals():
+    with pytest.raises(rise_fmu.SettingError, match="no component `plnat`; did you mean `plant`"):
+        rise_fmu.sweep({"samples": 1}, interface={"plnat": "me"})
+    with pytest.raises(rise_fmu.SettingError, match="tolerance must be a positive number"):
+        rise_fmu.sweep({"samples": 1}, tolerance=-1.0)
+    with pytest.raises(rise_fmu.SettingError, match="interface \"xe\""):
+        rise_fmu.sweep({"samples": 1}, interface="xe")
