@@ -7,6 +7,10 @@ zipped with tests/support/fake_fmu.xml (the same sources the Rust tests use):
   fmi2GetBooleanStatus(fmi2Terminated) is true, as the Reference FMU Stair does) ends the run
   normally in rise-cosim, with the same rows as fmpy.simulate_fmu, on a communication point and
   within a step (fmpy records the FMU's fmi2LastSuccessfulTime);
+* an FMU without the optional functions (no FMU-state, serialisation or derivative functions,
+  canGetAndSetFMUstate="false", as a third-party FMU was) runs in rise-cosim with the rows
+  fmpy.simulate_fmu gives for the same C model built with them; fmpy 0.3.32 itself refuses the
+  lean build (it resolves every fmi2 symbol when it loads the binary, whatever the flags);
 * String variables are recorded RFC 4180-quoted, equal to what fmpy's FMU2Slave reads (fmpy
   0.3's simulate_fmu records no String variables);
 * tests/support/annotated.ssd (annotations everywhere SSP 1.0 allows them on what rise-cosim
@@ -31,15 +35,23 @@ GUID = "{8c4e810f-3df3-4a00-8276-176fa3c9f000}"
 STEP = 0.125
 
 
-@pytest.fixture(scope="session")
-def fake_fmu(tmp_path_factory) -> pathlib.Path:
+# The optional functions of FMI 2.0 Co-Simulation that a lean FMU leaves out (renamed away by
+# the preprocessor, as tests/support/mod.rs's fake_library does).
+OPTIONAL = [
+    "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
+]
+
+
+def build_fake(out: pathlib.Path, hidden=()) -> pathlib.Path:
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:
         pytest.fail("no C compiler (cc) to build tests/support/fake_fmu.c", pytrace=False)
-    out = tmp_path_factory.mktemp("fake")
     lib = out / "Fake.so"
     subprocess.run(
-        [cc, "-shared", "-fPIC", "-O1", "-Wall", "-Wextra", "-Werror", "-o", str(lib), str(SUPPORT / "fake_fmu.c")],
+        [cc, "-shared", "-fPIC", "-O1", "-Wall", "-Wextra", "-Werror", "-o", str(lib), str(SUPPORT / "fake_fmu.c")]
+        + [f"-D{symbol}=hidden_{symbol}" for symbol in hidden],
         check=True,
     )
     md = (
@@ -49,12 +61,26 @@ def fake_fmu(tmp_path_factory) -> pathlib.Path:
         .replace("{identifier}", "Fake")
         .replace("{guid}", GUID)
     )
+    if hidden:
+        assert 'canGetAndSetFMUstate="true" canSerializeFMUstate="true"' in md
+        md = md.replace('canGetAndSetFMUstate="true" canSerializeFMUstate="true"',
+                        'canGetAndSetFMUstate="false" canSerializeFMUstate="false"')
     fmu = out / "Fake.fmu"
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("modelDescription.xml", md)
         z.writestr("resources/data.txt", "hello from resources\n")
         z.write(lib, "binaries/linux64/Fake.so")
     return fmu
+
+
+@pytest.fixture(scope="session")
+def fake_fmu(tmp_path_factory) -> pathlib.Path:
+    return build_fake(tmp_path_factory.mktemp("fake"))
+
+
+@pytest.fixture(scope="session")
+def lean_fake_fmu(tmp_path_factory) -> pathlib.Path:
+    return build_fake(tmp_path_factory.mktemp("lean"), OPTIONAL)
 
 
 def read_mixed_csv(path):
@@ -96,6 +122,34 @@ def test_an_fmu_that_ends_itself_gives_fmpys_rows(rise_cosim, fake_fmu, tmp_path
     # The FMU's String output after its last step, as the C code prints it (%.17g).
     assert got["Fake.note"][-1] == f"step {len(time) - 1}, \"x\" = {want['x'][-1]:.17g}"
     assert set(got["Fake.label"]) == {'a, "quoted" label'}
+
+
+def test_an_fmu_without_the_optional_functions_gives_fmpys_rows(rise_cosim, fake_fmu, lean_fake_fmu, tmp_path):
+    import ctypes
+
+    with zipfile.ZipFile(lean_fake_fmu) as z:
+        z.extract("binaries/linux64/Fake.so", tmp_path)
+    lib = ctypes.CDLL(str(tmp_path / "binaries/linux64/Fake.so"))
+    missing = [symbol for symbol in OPTIONAL if not hasattr(lib, symbol)]
+    assert missing == OPTIONAL, "the lean build still exports some optional functions"
+    assert hasattr(lib, "fmi2DoStep")
+    # fmpy cannot load it: it looks every function up at load.
+    with pytest.raises(AttributeError, match="undefined symbol: fmi2"):
+        simulate_fmu(str(lean_fake_fmu), stop_time=1.0, step_size=STEP)
+    # rise-cosim runs it, with fmpy's rows of the full build (the same model: a simulation
+    # never calls the functions left out).
+    out = tmp_path / "lean.csv"
+    proc = rise_cosim.run(
+        "simulate", lean_fake_fmu, "--stop-time", "1", "--step", STEP, "--output", out,
+        "--set", "Fake.end_time=1e300", "--columns", "Fake.x,Fake.n",
+    )
+    assert proc.returncode == 0, proc.stderr
+    got = read_mixed_csv(out)
+    _, _, want = run_both(rise_cosim, fake_fmu, tmp_path, 1e300)
+    np.testing.assert_array_equal(np.array([float(t) for t in got["time"]]), want["time"])
+    assert len(want["time"]) == 9
+    np.testing.assert_array_equal(np.array([float(v) for v in got["Fake.x"]]), want["x"])
+    np.testing.assert_array_equal(np.array([float(v) for v in got["Fake.n"]]), want["n"])
 
 
 def fmpy_string_loop(fake_fmu, steps):
