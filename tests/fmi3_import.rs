@@ -1,9 +1,10 @@
 //! FMI 3.0 import: our three models' FMI 3.0 archives (`target/fmu/fmi3/<id>.fmu`, the same
 //! binary code behind both APIs) run by `rise-cosim simulate` give the FMI 2.0 archives'
 //! CSV byte for byte, in Co-Simulation and in Model Exchange; the closed loop built from
-//! the FMI 3.0 archives (an SSP 1.0 SystemStructure.ssd, as ClosedLoop.ssp's) gives the
-//! FMI 2.0 loop's bytes on fig4-tracking; and the library presents the arrays as scalars
-//! named `q[1]`, `q[2]`, ....
+//! the FMI 3.0 archives (an SSP 1.0 SystemStructure.ssd, as ClosedLoop.ssp's, and fmu-pack's
+//! SSP 2.0 `fmi3/ClosedLoop.ssp` with its array connectors) gives the FMI 2.0 loop's bytes on
+//! fig4-tracking; SSP 2.0's `implementation` and array parameter values reach the run; and
+//! the library presents the arrays as scalars named `q[1]`, `q[2]`, ....
 
 #[path = "support/cli.rs"]
 mod cli;
@@ -228,6 +229,156 @@ fn the_fmi3_closed_loop_gives_the_fmi2_loops_bits() {
         .columns(&["plant.q[1]".to_owned(), "controller.u[3]".to_owned()])
         .expect("the element columns");
     assert_eq!(columns.len(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The SystemStructure.ssd of fmu-pack's `target/fmu/fmi3/ClosedLoop.ssp`.
+fn packed_ssd3() -> String {
+    let file = std::fs::File::open(project_fmus::ssp3_path()).expect("open fmi3/ClosedLoop.ssp");
+    let mut zip = zip::ZipArchive::new(file).expect("read fmi3/ClosedLoop.ssp");
+    let mut ssd = String::new();
+    std::io::Read::read_to_string(
+        &mut zip.by_name("SystemStructure.ssd").expect("its SSD"),
+        &mut ssd,
+    )
+    .expect("read its SSD");
+    ssd
+}
+
+/// `dir/SystemStructure.ssd` with this text and the FMI 3.0 archives in `dir/resources/`.
+fn ssd_over_fmi3_archives(dir: &Path, ssd: &str) -> PathBuf {
+    std::fs::create_dir_all(dir.join("resources")).expect("resources/");
+    for id in ["PendulumPlant", "RiseController"] {
+        std::fs::copy(
+            project_fmus::fmu3_path(id),
+            dir.join(format!("resources/{id}.fmu")),
+        )
+        .expect("copy the FMI 3.0 archive");
+    }
+    let path = dir.join("SystemStructure.ssd");
+    std::fs::write(&path, ssd).expect("write the SSD");
+    path
+}
+
+#[test]
+fn the_ssp2_loop_names_the_fmi3_arrays_and_its_implementation_and_array_values_reach_the_run() {
+    let dir = scratch("ssp2");
+    // fmu-pack writes SSP 2.0: whole-array connectors of the FMI 3.0 variables, one
+    // connection per array (its bits against the FMI 2.0 loop: the test above).
+    let ssd = packed_ssd3();
+    for expected in [
+        "version=\"2.0\"",
+        "<ssd:Connector name=\"q\" kind=\"output\"><ssc:Float64/><ssc:Dimension size=\"3\"/></ssd:Connector>",
+        "<ssd:Connector name=\"u\" kind=\"input\"><ssc:Float64/><ssc:Dimension size=\"3\"/></ssd:Connector>",
+        "startElement=\"controller\" startConnector=\"u\" endElement=\"plant\" endConnector=\"u\"",
+    ] {
+        assert!(ssd.contains(expected), "{expected} missing:\n{ssd}");
+    }
+    assert!(!ssd.contains("q[1]"), "{ssd}");
+    // implementation="ModelExchange" on the plant, and the controller's K_rho as one SSP 2.0
+    // array value, give the run of --interface plant=me with the three elements set.
+    let plant = "<ssd:Component name=\"plant\" type=\"application/x-fmu-sharedlibrary\"";
+    let controller_end = "</ssd:Connectors>\n      </ssd:Component>\n    </ssd:Elements>";
+    assert!(ssd.contains(plant) && ssd.contains(controller_end), "{ssd}");
+    let variant = ssd
+        .replace(plant, &format!("{plant} implementation=\"ModelExchange\""))
+        .replace(
+            controller_end,
+            "</ssd:Connectors>
+        <ssd:ParameterBindings>
+          <ssd:ParameterBinding>
+            <ssd:ParameterValues>
+              <ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"2.0\" name=\"gains\">
+                <ssv:Parameters>
+                  <ssv:Parameter name=\"K_rho\"><ssv:Float64 value=\"90 100 110\"/><ssc:Dimension size=\"3\"/></ssv:Parameter>
+                </ssv:Parameters>
+              </ssv:ParameterSet>
+            </ssd:ParameterValues>
+          </ssd:ParameterBinding>
+        </ssd:ParameterBindings>
+      </ssd:Component>
+    </ssd:Elements>",
+        );
+    let system = ssd_over_fmi3_archives(&dir.join("variant"), &variant);
+    // No scenario: a scenario's settings come after the SSD's bindings and would replace them.
+    let args = ["--stop-time", "0.5"];
+    let from_ssd = simulate(&system, &dir.join("variant.csv"), &args);
+    let mut flags = args.to_vec();
+    flags.extend([
+        "--interface",
+        "plant=me",
+        "--set",
+        "controller.K_rho[1]=90",
+        "--set",
+        "controller.K_rho[2]=100",
+        "--set",
+        "controller.K_rho[3]=110",
+    ]);
+    let from_flags = simulate(&project_fmus::ssp_path(), &dir.join("flags.csv"), &flags);
+    assert_same_bytes(
+        &from_flags,
+        &from_ssd,
+        "SSP 2.0 implementation and array value",
+    );
+    let cs = simulate(&project_fmus::ssp3_path(), &dir.join("cs.csv"), &args);
+    assert!(cs != from_ssd, "the array value changed nothing");
+    // The ME plant gives the CS plant's bits (tests/closed_loop_me.rs), so the interface
+    // shows in the calls: the SSD's implementation, unless a per-instance --interface names
+    // the plant.
+    for (extra, me) in [(&[][..], true), (&["--interface", "plant=cs"][..], false)] {
+        let mut all: Vec<String> = ["simulate", &system.display().to_string(), "-q", "-o"]
+            .iter()
+            .map(|s| (*s).to_owned())
+            .collect();
+        let out = dir.join("traced.csv");
+        all.push(out.display().to_string());
+        all.extend(extra.iter().map(|s| (*s).to_owned()));
+        all.extend([
+            "--stop-time".to_owned(),
+            "0.01".to_owned(),
+            "--log-fmi-calls".to_owned(),
+        ]);
+        let (_, trace) = simulate_with_stderr(&all, &out);
+        assert_eq!(
+            trace.contains("[plant] fmi3EnterContinuousTimeMode()"),
+            me,
+            "{extra:?}: {}",
+            trace.lines().take(5).collect::<Vec<_>>().join("\n")
+        );
+        assert!(
+            trace.contains("[controller] fmi3DoStep("),
+            "the CS controller"
+        );
+    }
+    // What does not fit is refused, naming the SSD's line.
+    for (from, to, message) in [
+        (
+            "<ssd:Connector name=\"qdot\" kind=\"output\"><ssc:Float64/><ssc:Dimension size=\"3\"/>",
+            "<ssd:Connector name=\"qdot\" kind=\"output\"><ssc:Float64/><ssc:Dimension size=\"2\"/>",
+            "connector `plant.qdot`: its dimensions [\"2\"] are not those of the FMU's array `qdot`, [3]",
+        ),
+        (
+            "<ssd:Connector name=\"u\" kind=\"input\"><ssc:Float64/><ssc:Dimension size=\"3\"/>",
+            "<ssd:Connector name=\"u\" kind=\"input\"><ssc:Float32/><ssc:Dimension size=\"3\"/>",
+            "connector `plant.u` is declared Float32 but the FMU variable is Float64",
+        ),
+        (
+            "endConnector=\"u\"/>",
+            "endConnector=\"u\" endIndices=\"1\"/>",
+            "endIndices=\"1\" is not supported",
+        ),
+        (
+            "version=\"2.0\"",
+            "version=\"3.0\"",
+            "SSP version \"3.0\" is not supported",
+        ),
+    ] {
+        assert!(ssd.contains(from), "{from}");
+        let bad = ssd_over_fmi3_archives(&dir.join("bad"), &ssd.replacen(from, to, 1));
+        let e = System::load(&bad).expect_err(message).to_string();
+        assert!(e.contains(message), "{message:?} not in: {e}");
+        assert!(e.contains("SystemStructure.ssd:"), "no line in: {e}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -471,24 +622,33 @@ seed = 11
             ),
         )
         .expect("write the spec");
-        let out = dir.join(format!("table{tag}.csv"));
-        let args = [
-            "sweep".to_owned(),
-            spec.display().to_string(),
-            "--output".to_owned(),
-            out.display().to_string(),
-        ];
-        let o = cli::rise_cosim(&args, &dir);
-        assert_eq!(cli::code(&o), 0, "{}", cli::stderr(&o));
-        tables.push(std::fs::read_to_string(&out).expect("read the table"));
+        // Co-Simulation, then the Model Exchange plant in worker processes (`--isolate`).
+        for (variant, extra) in [
+            ("cs", &[][..]),
+            ("me", &["--interface", "plant=me", "--isolate"][..]),
+        ] {
+            let out = dir.join(format!("table{tag}-{variant}.csv"));
+            let mut args = vec![
+                "sweep".to_owned(),
+                spec.display().to_string(),
+                "--output".to_owned(),
+                out.display().to_string(),
+            ];
+            args.extend(extra.iter().map(|s| (*s).to_owned()));
+            let o = cli::rise_cosim(&args, &dir);
+            assert_eq!(cli::code(&o), 0, "{}", cli::stderr(&o));
+            tables.push(std::fs::read_to_string(&out).expect("read the table"));
+        }
     }
-    assert_eq!(tables[0].lines().count(), 5, "{}", tables[0]);
-    assert!(
-        tables[0].lines().skip(1).all(|l| l.contains(",ok,")),
-        "{}",
-        tables[0]
+    for table in &tables {
+        assert_eq!(table.lines().count(), 5, "{table}");
+        assert!(table.lines().skip(1).all(|l| l.contains(",ok,")), "{table}");
+    }
+    assert_eq!(tables[0], tables[2], "the FMI 3.0 loop's sweep table");
+    assert_eq!(
+        tables[1], tables[3],
+        "the FMI 3.0 loop's sweep table, the ME plant isolated"
     );
-    assert_eq!(tables[0], tables[1], "the FMI 3.0 loop's sweep table");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

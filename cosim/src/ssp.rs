@@ -1,5 +1,5 @@
-//! Reading SSP 1.0 system descriptions: `.ssd` files (`SystemStructureDescription`) and
-//! `.ssv` parameter sets, parsed with the project's one XML tree ([`model_description::dom`])
+//! Reading SSP 1.0 and 2.0 system descriptions: `.ssd` files (`SystemStructureDescription`)
+//! and `.ssv` parameter sets, parsed with the project's one XML tree ([`model_description::dom`])
 //! into plain structs that still know the line of every element, so that [`crate::system`]
 //! can point at the element at fault when it checks them against the FMUs.
 //!
@@ -8,7 +8,19 @@
 //! (inline `ssd:ParameterValues/ssv:ParameterSet` and external `.ssv` files, with
 //! `prefix`), and `ssd:DefaultExperiment`. What is refused, each with its own message:
 //! nested systems, signal dictionaries, connection transformations, parameter mappings,
-//! binary parameters, and components that are not FMUs. Element names are matched by
+//! binary parameters, and components that are not FMUs.
+//!
+//! **SSP 2.0** (`version="2.0"`, the same namespaces as 1.0: every SSP 1.0 file is an SSP 2.0
+//! file) is the version that names FMI 3.0 components. Read of it: FMI 3.0's types on
+//! connectors and parameters (`Float64`, `Float32`, `Int8`..`UInt64` beside 1.0's `Real`
+//! and `Integer`); array connectors (`ssc:Dimension` children: the connector names an FMI
+//! 3.0 array variable, which [`crate::system`] expands into the elements the flat view
+//! names, `q[1]`, `q[2]`, ..., and a connection between array connectors connects them
+//! element by element); array parameter values (`value` a space-separated list in
+//! row-major order, with the parameter's `ssc:Dimension`s); the component's
+//! `implementation` (`ModelExchange`, `CoSimulation`: the interface to run it with).
+//! Refused: `Clock` connectors, connections restricted by `startIndices`/`endIndices`, the
+//! `ScheduledExecution` implementation. Element names are matched by
 //! local name (the `ssd:`/`ssv:`/`ssc:` prefixes vary between tools); geometry, metadata
 //! and annotations are ignored.
 
@@ -16,6 +28,7 @@ use std::path::{Path, PathBuf};
 
 use model_description::dom::{self, Element};
 
+use crate::component::Interface;
 use crate::error::Error;
 
 fn xml_error(file: &Path, line: usize, message: String) -> Error {
@@ -93,8 +106,12 @@ pub struct Connector {
     pub name: String,
     /// `kind`: input, output, parameter, ...
     pub kind: String,
-    /// The type element's name (`Real`, `Integer`, `Boolean`, `String`, `Enumeration`).
+    /// The type element's name (`Real`, `Integer`, `Boolean`, `String`, `Enumeration`,
+    /// `Binary`, and SSP 2.0's `Float64`, `Float32`, `Int8`..`UInt64`).
     pub type_name: Option<String>,
+    /// SSP 2.0's `ssc:Dimension`s, outermost first: `Some(size)`, or `None` where the size
+    /// is not given (`sizeConnector`, or neither attribute). Empty: a scalar connector.
+    pub dimensions: Vec<Option<u64>>,
     /// Its line.
     pub line: usize,
 }
@@ -108,6 +125,8 @@ pub struct ComponentDescription {
     pub source: String,
     /// The `type` MIME type (default `application/x-fmu-sharedlibrary`).
     pub mime_type: String,
+    /// The `implementation` to run it with; `None` for `any` (or none given).
+    pub implementation: Option<Interface>,
     /// The connectors it declares.
     pub connectors: Vec<Connector>,
     /// Its parameter bindings.
@@ -197,12 +216,14 @@ pub fn parse_ssd(text: &str, file: &Path) -> Result<SystemDescription, Error> {
         ));
     }
     if let Some(version) = root.value("version")
-        && !version.trim().starts_with("1.")
+        && !(version.trim().starts_with("1.") || version.trim().starts_with("2."))
     {
         return Err(xml_error(
             file,
             root.line,
-            format!("SSP version \"{version}\" is not supported; this master reads SSP 1.0"),
+            format!(
+                "SSP version \"{version}\" is not supported; this master reads SSP 1.0 and 2.0"
+            ),
         ));
     }
     let system = root.child("System").ok_or_else(|| {
@@ -292,33 +313,45 @@ fn component(e: &Element, file: &Path) -> Result<ComponentDescription, Error> {
             ),
         ));
     }
-    if e.value("implementation") == Some("ModelExchange") {
-        return Err(xml_error(
-            file,
-            e.line,
-            format!(
-                "component `{name}` asks for the ModelExchange implementation; this master \
-                 runs FMUs as Co-Simulation only"
-            ),
-        ));
-    }
+    let implementation = match e.value("implementation").map(str::trim) {
+        None | Some("any") => None,
+        Some("ModelExchange") => Some(Interface::ModelExchange),
+        Some("CoSimulation") => Some(Interface::CoSimulation),
+        Some(other) => {
+            return Err(xml_error(
+                file,
+                e.line,
+                format!(
+                    "component `{name}` has implementation=\"{other}\"; this master runs FMUs \
+                     as ModelExchange or CoSimulation (or \"any\")"
+                ),
+            ));
+        }
+    };
     let mut connectors = Vec::new();
     if let Some(list) = e.child("Connectors") {
         for c in list.children_named("Connector") {
+            let connector_name = required(c, "name", file)?;
+            if let Some(clock) = c.children.iter().find(|t| t.name == "Clock") {
+                return Err(xml_error(
+                    file,
+                    clock.line,
+                    format!(
+                        "connector `{name}.{connector_name}`: clocks (<ssc:Clock>) are not \
+                         supported"
+                    ),
+                ));
+            }
             let type_name = c
                 .children
                 .iter()
-                .find(|t| {
-                    matches!(
-                        t.name.as_str(),
-                        "Real" | "Integer" | "Boolean" | "String" | "Enumeration" | "Binary"
-                    )
-                })
+                .find(|t| is_value_type(&t.name))
                 .map(|t| t.name.clone());
             connectors.push(Connector {
-                name: required(c, "name", file)?.to_owned(),
+                name: connector_name.to_owned(),
                 kind: required(c, "kind", file)?.to_owned(),
                 type_name,
+                dimensions: dimensions(c, file)?,
                 line: c.line,
             });
         }
@@ -327,10 +360,55 @@ fn component(e: &Element, file: &Path) -> Result<ComponentDescription, Error> {
         name,
         source,
         mime_type,
+        implementation,
         connectors,
         bindings: bindings(e, file)?,
         line: e.line,
     })
+}
+
+/// The type elements of connectors and parameters: SSP 1.0's, and FMI 3.0's of SSP 2.0.
+fn is_value_type(name: &str) -> bool {
+    matches!(
+        name,
+        "Real"
+            | "Integer"
+            | "Boolean"
+            | "String"
+            | "Enumeration"
+            | "Binary"
+            | "Float64"
+            | "Float32"
+            | "Int8"
+            | "UInt8"
+            | "Int16"
+            | "UInt16"
+            | "Int32"
+            | "UInt32"
+            | "Int64"
+            | "UInt64"
+    )
+}
+
+/// The `ssc:Dimension` children of `e` (SSP 2.0), outermost first.
+fn dimensions(e: &Element, file: &Path) -> Result<Vec<Option<u64>>, Error> {
+    e.children_named("Dimension")
+        .map(|d| match (d.value("size"), d.value("sizeConnector")) {
+            (Some(_), Some(_)) => Err(xml_error(
+                file,
+                d.line,
+                "<ssc:Dimension> has both `size` and `sizeConnector`".to_owned(),
+            )),
+            (Some(text), None) => text.trim().parse::<u64>().map(Some).map_err(|_| {
+                xml_error(
+                    file,
+                    d.line,
+                    format!("<ssc:Dimension> size=\"{text}\" is not a non-negative integer"),
+                )
+            }),
+            (None, _) => Ok(None),
+        })
+        .collect()
 }
 
 fn connection(c: &Element, file: &Path) -> Result<ConnectionDescription, Error> {
@@ -352,6 +430,23 @@ fn connection(c: &Element, file: &Path) -> Result<ConnectionDescription, Error> 
                 t.name
             ),
         ));
+    }
+    for attr in ["startIndices", "endIndices"] {
+        if let Some(indices) = c.value(attr) {
+            return Err(xml_error(
+                file,
+                c.line,
+                format!(
+                    "connection {}.{} → {}.{}: {attr}=\"{indices}\" is not supported (SSP 2.0 \
+                     does not say whether its indices count from 0 or 1); connect whole array \
+                     connectors, or declare the elements as connectors of their own",
+                    c.value("startElement").unwrap_or(""),
+                    c.value("startConnector").unwrap_or("?"),
+                    c.value("endElement").unwrap_or(""),
+                    c.value("endConnector").unwrap_or("?"),
+                ),
+            ));
+        }
     }
     Ok(ConnectionDescription {
         start_element: c.value("startElement").map(str::to_owned),
@@ -439,12 +534,7 @@ fn parameter_set(set: &Element, file: &Path) -> Result<Vec<Parameter>, Error> {
     };
     for p in list.children_named("Parameter") {
         let name = required(p, "name", file)?.to_owned();
-        let Some(v) = p.children.iter().find(|c| {
-            matches!(
-                c.name.as_str(),
-                "Real" | "Integer" | "Boolean" | "String" | "Enumeration" | "Binary"
-            )
-        }) else {
+        let Some(v) = p.children.iter().find(|c| is_value_type(&c.name)) else {
             return Err(xml_error(
                 file,
                 p.line,
@@ -452,44 +542,111 @@ fn parameter_set(set: &Element, file: &Path) -> Result<Vec<Parameter>, Error> {
             ));
         };
         let text = required(v, "value", file)?;
-        let bad = |what: &str| {
-            xml_error(
+        let shape = dimensions(p, file)?;
+        if shape.is_empty() {
+            out.push(Parameter {
+                value: parameter_value(v, &name, text, file)?,
+                name,
+                file: file.to_path_buf(),
+                line: p.line,
+            });
+            continue;
+        }
+        // An array parameter (SSP 2.0): one value per element, row-major, named as the
+        // flat view of FMI 3.0 names the elements.
+        let sizes: Vec<usize> = shape
+            .iter()
+            .map(|d| d.and_then(|n| usize::try_from(n).ok()))
+            .collect::<Option<_>>()
+            .ok_or_else(|| {
+                xml_error(
+                    file,
+                    p.line,
+                    format!("array parameter `{name}`: every <ssc:Dimension> needs a `size`"),
+                )
+            })?;
+        if matches!(v.name.as_str(), "String" | "Binary") {
+            return Err(xml_error(
                 file,
                 v.line,
-                format!("parameter `{name}`: value=\"{text}\" is not {what}"),
+                format!(
+                    "array parameter `{name}`: {} arrays are not supported",
+                    v.name
+                ),
+            ));
+        }
+        let names = model_description::fmi3::element_names(&name, &sizes).ok_or_else(|| {
+            xml_error(
+                file,
+                p.line,
+                format!("array parameter `{name}` is too large"),
             )
-        };
-        let value = match v.name.as_str() {
-            "Real" => ParameterValue::Real {
-                value: text.trim().parse().map_err(|_| bad("a number"))?,
-                unit: v.value("unit").map(str::to_owned),
-            },
-            "Integer" => {
-                ParameterValue::Integer(text.trim().parse().map_err(|_| bad("an integer"))?)
-            }
-            "Boolean" => ParameterValue::Boolean(match text.trim() {
-                "true" | "1" => true,
-                "false" | "0" => false,
-                _ => return Err(bad("a boolean (true, false, 1, 0)")),
-            }),
-            "String" => ParameterValue::String(text.to_owned()),
-            "Enumeration" => ParameterValue::Enumeration(text.trim().to_owned()),
-            _ => {
-                return Err(xml_error(
-                    file,
-                    v.line,
-                    format!("parameter `{name}`: Binary parameters are not supported"),
-                ));
-            }
-        };
-        out.push(Parameter {
-            name,
-            value,
-            file: file.to_path_buf(),
-            line: p.line,
-        });
+        })?;
+        let values: Vec<&str> = text.split_whitespace().collect();
+        if values.len() != names.len() {
+            return Err(xml_error(
+                file,
+                v.line,
+                format!(
+                    "array parameter `{name}` of shape {sizes:?} has {} elements but {} values",
+                    names.len(),
+                    values.len()
+                ),
+            ));
+        }
+        for (element, value) in names.into_iter().zip(values) {
+            out.push(Parameter {
+                value: parameter_value(v, &element, value, file)?,
+                name: element,
+                file: file.to_path_buf(),
+                line: p.line,
+            });
+        }
     }
     Ok(out)
+}
+
+/// The value of `v` (`ssv:Real`, ...) given as `text`, for parameter `name`.
+fn parameter_value(
+    v: &Element,
+    name: &str,
+    text: &str,
+    file: &Path,
+) -> Result<ParameterValue, Error> {
+    let bad = |what: &str| {
+        xml_error(
+            file,
+            v.line,
+            format!("parameter `{name}`: value=\"{text}\" is not {what}"),
+        )
+    };
+    Ok(match v.name.as_str() {
+        "Real" | "Float64" | "Float32" => ParameterValue::Real {
+            value: text.trim().parse().map_err(|_| bad("a number"))?,
+            unit: v.value("unit").map(str::to_owned),
+        },
+        "Integer" | "Int8" | "UInt8" | "Int16" | "UInt16" | "Int32" | "UInt32" | "Int64"
+        | "UInt64" => {
+            let wide: i64 = text.trim().parse().map_err(|_| bad("an integer"))?;
+            ParameterValue::Integer(i32::try_from(wide).map_err(|_| {
+                bad("an integer in the range of a 32-bit Integer (what this master sets)")
+            })?)
+        }
+        "Boolean" => ParameterValue::Boolean(match text.trim() {
+            "true" | "1" => true,
+            "false" | "0" => false,
+            _ => return Err(bad("a boolean (true, false, 1, 0)")),
+        }),
+        "String" => ParameterValue::String(text.to_owned()),
+        "Enumeration" => ParameterValue::Enumeration(text.trim().to_owned()),
+        _ => {
+            return Err(xml_error(
+                file,
+                v.line,
+                format!("parameter `{name}`: Binary parameters are not supported"),
+            ));
+        }
+    })
 }
 
 /// Reads a `.ssv` file (`ssv:ParameterSet`). `label` names it in errors.
@@ -678,6 +835,120 @@ mod tests {
         );
         let e = parse_ssd(&transform, Path::new("x.ssd")).expect_err("transformation");
         assert!(e.to_string().contains("LinearTransformation"), "{e}");
+    }
+
+    /// An SSP 2.0 description as fmu-pack writes it for FMI 3.0 components, with what SSP 2.0
+    /// adds: array connectors, FMI 3.0 types, the implementation, an array parameter value.
+    const SSD2: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="2.0" name="L">
+  <ssd:System name="L">
+    <ssd:Elements>
+      <ssd:Component name="plant" source="resources/P.fmu" implementation="ModelExchange">
+        <ssd:Connectors>
+          <ssd:Connector name="q" kind="output"><ssc:Float64/><ssc:Dimension size="3"/></ssd:Connector>
+          <ssd:Connector name="n" kind="input"><ssc:UInt16/><ssc:Dimension sizeConnector="m"/></ssd:Connector>
+        </ssd:Connectors>
+        <ssd:ParameterBindings>
+          <ssd:ParameterBinding>
+            <ssd:ParameterValues>
+              <ssv:ParameterSet version="2.0" name="p">
+                <ssv:Parameters>
+                  <ssv:Parameter name="A"><ssv:Float64 value="1 2.5 3 4 5 6"/><ssc:Dimension size="2"/><ssc:Dimension size="3"/></ssv:Parameter>
+                  <ssv:Parameter name="k"><ssv:Int64 value="-7"/></ssv:Parameter>
+                  <ssv:Parameter name="x"><ssv:Float32 value="0.5"/></ssv:Parameter>
+                </ssv:Parameters>
+              </ssv:ParameterSet>
+            </ssd:ParameterValues>
+          </ssd:ParameterBinding>
+        </ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:Component name="controller" source="resources/C.fmu" implementation="any"/>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="plant" startConnector="q" endElement="controller" endConnector="q"/>
+    </ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>
+"#;
+
+    #[test]
+    fn reads_ssp2_arrays_types_implementation_and_array_values() {
+        let d = parse_ssd(SSD2, Path::new("l.ssd")).expect("parse SSP 2.0");
+        let plant = &d.components[0];
+        assert_eq!(plant.implementation, Some(Interface::ModelExchange));
+        assert_eq!(d.components[1].implementation, None);
+        assert_eq!(plant.connectors[0].type_name.as_deref(), Some("Float64"));
+        assert_eq!(plant.connectors[0].dimensions, vec![Some(3)]);
+        assert_eq!(plant.connectors[1].type_name.as_deref(), Some("UInt16"));
+        assert_eq!(plant.connectors[1].dimensions, vec![None]);
+        let params = &plant.bindings[0].parameters;
+        let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "A[1,1]", "A[1,2]", "A[1,3]", "A[2,1]", "A[2,2]", "A[2,3]", "k", "x"
+            ]
+        );
+        assert_eq!(
+            params[1].value,
+            ParameterValue::Real {
+                value: 2.5,
+                unit: None
+            }
+        );
+        assert_eq!(params[6].value, ParameterValue::Integer(-7));
+        // SSP 1.0 still reads, and its files are SSP 2.0 files: the same namespaces.
+        assert!(parse_ssd(SSD, Path::new("x.ssd")).is_ok());
+    }
+
+    #[test]
+    fn ssp2_refusals_name_the_line() {
+        for (from, to, message) in [
+            (
+                r#"value="1 2.5 3 4 5 6""#,
+                r#"value="1 2.5 3 4 5""#,
+                "array parameter `A` of shape [2, 3] has 6 elements but 5 values",
+            ),
+            (
+                r#"<ssc:Dimension sizeConnector="m"/>"#,
+                r#"<ssc:Dimension size="2" sizeConnector="m"/>"#,
+                "both `size` and `sizeConnector`",
+            ),
+            (
+                r#"endConnector="q"/>"#,
+                r#"endConnector="q" startIndices="1"/>"#,
+                "startIndices=\"1\" is not supported",
+            ),
+            (
+                r#"implementation="any""#,
+                r#"implementation="ScheduledExecution""#,
+                "implementation=\"ScheduledExecution\"",
+            ),
+            (
+                r#"<ssc:UInt16/>"#,
+                r#"<ssc:UInt16/><ssc:Clock name="c"/>"#,
+                "clocks (<ssc:Clock>) are not supported",
+            ),
+            (
+                r#"<ssv:Int64 value="-7"/>"#,
+                r#"<ssv:Int64 value="4294967296"/>"#,
+                "not an integer in the range of a 32-bit Integer",
+            ),
+            (
+                r#"version="2.0""#,
+                r#"version="3.0""#,
+                "reads SSP 1.0 and 2.0",
+            ),
+        ] {
+            assert!(SSD2.contains(from), "{from}");
+            let e = parse_ssd(&SSD2.replacen(from, to, 1), Path::new("l.ssd"))
+                .expect_err(message)
+                .to_string();
+            assert!(e.contains(message), "{message:?} not in {e}");
+            assert!(e.starts_with("l.ssd:"), "{e}");
+        }
     }
 
     #[test]

@@ -50,6 +50,10 @@ pub struct Component {
     pub source: PathBuf,
     /// The loaded FMU.
     pub fmu: Fmu,
+    /// The SSD's `implementation` of it (`ModelExchange`, `CoSimulation`), which
+    /// [`System::interfaces`] follows unless an `--interface INSTANCE=...` names it; `None`:
+    /// any.
+    pub implementation: Option<Interface>,
 }
 
 impl Component {
@@ -170,6 +174,7 @@ impl System {
                 name,
                 source: path.to_path_buf(),
                 fmu,
+                implementation: None,
             }],
             connections: Vec::new(),
             bindings: Vec::new(),
@@ -290,10 +295,27 @@ impl System {
                 )
             })?;
             index.insert(c.name.clone(), components.len());
+            if let Some(interface) = c.implementation
+                && !fmu.offers(interface)
+            {
+                return Err(system_error(
+                    &file,
+                    Some(c.line),
+                    format!(
+                        "{what} has implementation=\"{}\" but {} does not offer it",
+                        match interface {
+                            Interface::CoSimulation => "CoSimulation",
+                            Interface::ModelExchange => "ModelExchange",
+                        },
+                        label.display()
+                    ),
+                ));
+            }
             components.push(Component {
                 name: c.name.clone(),
                 source: label,
                 fmu,
+                implementation: c.implementation,
             });
         }
         let mut system = System {
@@ -306,44 +328,43 @@ impl System {
             stop_time: d.stop_time,
             _extracted: None,
         };
-        // Declared connectors must be the FMU's variables, of the same kind and type.
+        // Declared connectors must be the FMU's variables, of the same kind and type; an
+        // array connector (SSP 2.0) an FMI 3.0 array of that shape, each element so.
         for (ci, c) in d.components.iter().enumerate() {
             for k in &c.connectors {
-                let v = system.variable_named(ci, &k.name).map_err(|m| {
-                    system_error(&file, Some(k.line), format!("connector `{}`: {m}", k.name))
-                })?;
-                let var = system.variable(v);
-                let kind_ok = match k.kind.as_str() {
-                    "input" => var.causality == Causality::Input,
-                    "output" => var.causality == Causality::Output,
-                    "parameter" => var.causality == Causality::Parameter,
-                    "calculatedParameter" => var.causality == Causality::CalculatedParameter,
-                    _ => true,
-                };
-                if !kind_ok {
-                    return Err(system_error(
-                        &file,
-                        Some(k.line),
-                        format!(
+                let at = |m: String| system_error(&file, Some(k.line), m);
+                let elements = system
+                    .connector_variables(ci, &k.name)
+                    .map_err(|m| at(format!("connector `{}`: {m}", k.name)))?;
+                system
+                    .check_connector_shape(ci, k)
+                    .map_err(|m| at(format!("connector `{}.{}`: {m}", c.name, k.name)))?;
+                for v in elements {
+                    let var = system.variable(v);
+                    let kind_ok = match k.kind.as_str() {
+                        "input" => var.causality == Causality::Input,
+                        "output" => var.causality == Causality::Output,
+                        "parameter" => var.causality == Causality::Parameter,
+                        "calculatedParameter" => var.causality == Causality::CalculatedParameter,
+                        _ => true,
+                    };
+                    if !kind_ok {
+                        return Err(at(format!(
                             "connector `{}.{}` has kind=\"{}\" but the FMU declares causality \
                              \"{}\"",
-                            c.name, k.name, k.kind, var.causality
-                        ),
-                    ));
-                }
-                if let Some(t) = &k.type_name
-                    && t != var.kind.type_name()
-                {
-                    return Err(system_error(
-                        &file,
-                        Some(k.line),
-                        format!(
+                            c.name, var.name, k.kind, var.causality
+                        )));
+                    }
+                    if let Some(t) = &k.type_name
+                        && !system.connector_type_matches(v, t)
+                    {
+                        return Err(at(format!(
                             "connector `{}.{}` is declared {t} but the FMU variable is {}",
                             c.name,
                             k.name,
-                            var.kind.type_name()
-                        ),
-                    ));
+                            system.fmu_type_name(v)
+                        )));
+                    }
                 }
             }
         }
@@ -466,59 +487,180 @@ impl System {
             };
             let sc = system.component_index(se).map_err(&err)?;
             let ec = system.component_index(ee).map_err(&err)?;
-            let start = system
-                .variable_named(sc, &c.start_connector)
+            // Scalars, or (SSP 2.0) two FMI 3.0 arrays of as many elements, connected
+            // element by element in row-major order.
+            let starts = system
+                .connector_variables(sc, &c.start_connector)
                 .map_err(&err)?;
-            let end = system.variable_named(ec, &c.end_connector).map_err(&err)?;
-            let (sv, ev) = (system.variable(start), system.variable(end));
-            if sv.causality != Causality::Output {
+            let ends = system
+                .connector_variables(ec, &c.end_connector)
+                .map_err(&err)?;
+            if starts.len() != ends.len() {
                 return Err(err(format!(
-                    "the start `{se}.{}` has causality \"{}\"; a connection must start at an \
+                    "`{se}.{}` has {} element(s) but `{ee}.{}` has {}; connected connectors \
+                     must have as many",
+                    c.start_connector,
+                    starts.len(),
+                    c.end_connector,
+                    ends.len()
+                )));
+            }
+            for (start, end) in starts.into_iter().zip(ends) {
+                let (sv, ev) = (system.variable(start), system.variable(end));
+                if sv.causality != Causality::Output {
+                    return Err(err(format!(
+                        "the start `{se}.{}` has causality \"{}\"; a connection must start at an \
                      output",
-                    sv.name, sv.causality
-                )));
-            }
-            if ev.causality != Causality::Input {
-                return Err(err(format!(
-                    "the end `{ee}.{}` has causality \"{}\"; a connection must end at an input",
-                    ev.name, ev.causality
-                )));
-            }
-            if sv.base_type() != ev.base_type() {
-                return Err(err(format!(
-                    "`{se}.{}` is {} but `{ee}.{}` is {}; connected variables must have the \
+                        sv.name, sv.causality
+                    )));
+                }
+                if ev.causality != Causality::Input {
+                    return Err(err(format!(
+                        "the end `{ee}.{}` has causality \"{}\"; a connection must end at an input",
+                        ev.name, ev.causality
+                    )));
+                }
+                if sv.base_type() != ev.base_type() {
+                    return Err(err(format!(
+                        "`{se}.{}` is {} but `{ee}.{}` is {}; connected variables must have the \
                      same base type",
-                    sv.name,
-                    sv.kind.type_name(),
-                    ev.name,
-                    ev.kind.type_name()
-                )));
-            }
-            if sv.base_type() == BaseType::String {
-                return Err(err(
-                    "String connections are not supported (only Real, Integer, Enumeration \
+                        sv.name,
+                        sv.kind.type_name(),
+                        ev.name,
+                        ev.kind.type_name()
+                    )));
+                }
+                if sv.base_type() == BaseType::String {
+                    return Err(err(
+                        "String connections are not supported (only Real, Integer, Enumeration \
                      and Boolean)"
-                        .to_owned(),
-                ));
+                            .to_owned(),
+                    ));
+                }
+                if let Some(first) = driven.insert(end, c.line) {
+                    return Err(err(format!(
+                        "the input `{ee}.{}` is already driven by the connection on line {first}",
+                        ev.name
+                    )));
+                }
+                out.push(Connection {
+                    start,
+                    end,
+                    line: Some(c.line),
+                });
             }
-            if let Some(first) = driven.insert(end, c.line) {
-                return Err(err(format!(
-                    "the input `{ee}.{}` is already driven by the connection on line {first}",
-                    ev.name
-                )));
-            }
-            out.push(Connection {
-                start,
-                end,
-                line: Some(c.line),
-            });
         }
         Ok(out)
     }
 
+    /// The variables a connector of component `ci` named `name` stands for: the variable
+    /// of that name, or, for an FMI 3.0 FMU, the elements of the array of that name
+    /// (`q[1]`, `q[2]`, ... in row-major order, as the flat view names them).
+    fn connector_variables(&self, ci: usize, name: &str) -> Result<Vec<VarRef>, String> {
+        let scalar = self.variable_named(ci, name);
+        if scalar.is_ok() {
+            return scalar.map(|v| vec![v]);
+        }
+        let fmu = &self.components[ci].fmu;
+        let Some(md3) = fmu.fmi3_model_description() else {
+            return scalar.map(|v| vec![v]);
+        };
+        let Some(array) = md3.variable(name).filter(|v| !v.dimensions.is_empty()) else {
+            return scalar.map(|v| vec![v]);
+        };
+        let names = md3.element_names(array).map_err(|e| e.to_string())?;
+        names
+            .iter()
+            .map(|element| self.variable_named(ci, element))
+            .collect()
+    }
+
+    /// An SSP 2.0 array connector must name an FMI 3.0 array of its shape (where its sizes
+    /// are given), and a scalar connector must not name an array.
+    fn check_connector_shape(&self, ci: usize, k: &ssp::Connector) -> Result<(), String> {
+        let fmu = &self.components[ci].fmu;
+        let array = fmu
+            .fmi3_model_description()
+            .and_then(|md3| md3.variable(&k.name).map(|v| (md3, v)))
+            .filter(|(_, v)| !v.dimensions.is_empty());
+        match (array, k.dimensions.is_empty()) {
+            (None, true) => Ok(()),
+            (None, false) => Err(format!(
+                "it has {} <ssc:Dimension>(s), but `{}` is not an FMI 3.0 array variable",
+                k.dimensions.len(),
+                k.name
+            )),
+            (Some(_), true) => Err(format!(
+                "`{}` is an FMI 3.0 array: an SSP 2.0 array connector with its \
+                 <ssc:Dimension>s names it",
+                k.name
+            )),
+            (Some((md3, v)), false) => {
+                let shape = md3.resolved_shape(v).map_err(|e| e.to_string())?;
+                let agree = shape.len() == k.dimensions.len()
+                    && shape
+                        .iter()
+                        .zip(&k.dimensions)
+                        .all(|(&n, d)| d.is_none_or(|d| u64::try_from(n) == Ok(d)));
+                if agree {
+                    Ok(())
+                } else {
+                    Err(format!(
+                        "its dimensions {:?} are not those of the FMU's array `{}`, {shape:?}",
+                        k.dimensions
+                            .iter()
+                            .map(|d| d.map_or_else(|| "?".to_owned(), |n| n.to_string()))
+                            .collect::<Vec<_>>(),
+                        k.name
+                    ))
+                }
+            }
+        }
+    }
+
+    /// The FMU's type of `v`: FMI 3.0's own (`Float32`, `Int16`, ...) for an FMI 3.0 FMU,
+    /// else FMI 2.0's (`Real`, `Integer`, ...).
+    fn fmu_type_name(&self, v: VarRef) -> String {
+        let c = &self.components[v.component];
+        let var = self.variable(v);
+        match c.fmu.flat().and_then(|f| f.element(var.value_reference)) {
+            Some(e) => e.ty.as_str().to_owned(),
+            None => var.kind.type_name().to_owned(),
+        }
+    }
+
+    /// Whether an SSP connector type (`ssc:Real`, ..., SSP 2.0's `ssc:Float64`, ...) is that
+    /// of `v`: SSP 1.0's `Real` and `Integer` are any floating-point and integer type; SSP
+    /// 2.0's types are FMI 3.0's, and for an FMI 2.0 FMU `Float64` is its Real and `Int32`
+    /// its Integer.
+    fn connector_type_matches(&self, v: VarRef, ssp_type: &str) -> bool {
+        let c = &self.components[v.component];
+        let var = self.variable(v);
+        match c.fmu.flat().and_then(|f| f.element(var.value_reference)) {
+            Some(e) => {
+                let ty = e.ty.as_str();
+                match ssp_type {
+                    "Real" => ty.starts_with("Float"),
+                    "Integer" => ty.starts_with("Int") || ty.starts_with("UInt"),
+                    other => other == ty,
+                }
+            }
+            None => {
+                let base = var.kind.type_name();
+                match ssp_type {
+                    "Float64" => base == "Real",
+                    "Int32" => base == "Integer",
+                    other => other == base,
+                }
+            }
+        }
+    }
+
     /// Each component's interface under `choice` (`--interface`), in component order: a
-    /// per-instance choice naming no component is [`Error::Setting`] with the closest name,
-    /// one the FMU does not offer [`Error::InterfaceNotOffered`]. What
+    /// per-instance choice (`plant=me`) first, then the SSD's `implementation`, then
+    /// `choice`'s interface for all, then the FMU's default. A per-instance choice naming no
+    /// component is [`Error::Setting`] with the closest name, one the FMU does not offer
+    /// [`Error::InterfaceNotOffered`]. What
     /// [`Master::new`](crate::master::Master::new) runs, for a front end to check a
     /// choice before any run (a sweep).
     pub fn interfaces(&self, choice: &InterfaceChoice) -> Result<Vec<Interface>, Error> {
@@ -535,7 +677,12 @@ impl System {
         }
         self.components
             .iter()
-            .map(|c| choice.resolve(&c.name, &c.fmu))
+            .map(|c| match c.implementation {
+                Some(interface) if !choice.instances.iter().any(|(n, _)| *n == c.name) => {
+                    Ok(interface)
+                }
+                _ => choice.resolve(&c.name, &c.fmu),
+            })
             .collect()
     }
 

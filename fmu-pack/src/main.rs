@@ -1,9 +1,9 @@
 //! `fmu-pack OUT_DIR STAGING_DIR`: zip the staged FMU folders of every model in [`MODELS`]:
 //! the FMI 2.0 folder `STAGING_DIR/<modelIdentifier>` into `OUT_DIR/<modelIdentifier>.fmu`
 //! and, when it was staged, the FMI 3.0 folder `STAGING_DIR/fmi3/<modelIdentifier>` into
-//! `OUT_DIR/fmi3/<modelIdentifier>.fmu` and `OUT_DIR/fmi3/ClosedLoop.ssp` (the same SSP 1.0
-//! system of the FMI 3.0 archives); then write `OUT_DIR/ClosedLoop.ssp` (plant and
-//! controller, FMI 2.0 only). Each folder holds modelDescription.xml, documentation/ and
+//! `OUT_DIR/fmi3/<modelIdentifier>.fmu` and `OUT_DIR/fmi3/ClosedLoop.ssp` (the same system
+//! of the FMI 3.0 archives, in SSP 2.0, the version that names FMI 3.0 components); then
+//! write `OUT_DIR/ClosedLoop.ssp` (plant and controller, FMI 2.0 only, SSP 1.0). Each folder holds modelDescription.xml, documentation/ and
 //! `binaries/<platform>/<id>.<ext>` for the platforms of [`PLATFORMS`] that were built, under
 //! that FMI version's folder names. `fmu-pack models` prints [`MODELS`], one model a line, and
 //! `fmu-pack platforms` prints [`PLATFORMS`], for scripts/build-fmus.sh: the list of the
@@ -275,16 +275,24 @@ fn run(out: &Path, staging: &Path) -> Result<(), String> {
             );
         }
     }
-    // The same loop of the FMI 3.0 archives: the same SSP 1.0 SystemStructure.ssd (the FMI
-    // 3.0 arrays' elements are named as the FMI 2.0 scalars the connectors name, `q[1]`, ...),
-    // the FMI 3.0 archives as its resources.
+    // The same loop of the FMI 3.0 archives in SSP 2.0 (write_ssp2), its connectors from the
+    // staged FMI 3.0 descriptions.
     let ssp3 = out3.join("ClosedLoop.ssp");
     let (plant3, controller3) = (
         out3.join(format!("{PLANT}.fmu")),
         out3.join(format!("{CONTROLLER}.fmu")),
     );
     if plant3.is_file() && controller3.is_file() {
-        write_ssp(&ssp3, (plant, &plant3), (controller, &controller3))?;
+        let md3 = |id: &str| {
+            let file = staging.join("fmi3").join(id).join("modelDescription.xml");
+            model_description::fmi3::ModelDescription::from_file(&file)
+                .map_err(|e| format!("{}: {e}", file.display()))
+        };
+        write_ssp2(
+            &ssp3,
+            (&md3(PLANT)?, &plant3),
+            (&md3(CONTROLLER)?, &controller3),
+        )?;
     } else if ssp3.exists() {
         std::fs::remove_file(&ssp3)
             .map_err(|e| format!("cannot remove the stale {}: {e}", ssp3.display()))?;
@@ -632,6 +640,121 @@ fn write_ssp(
                 .map(String::as_str)
                 .collect::<Vec<_>>()
         )?,
+    );
+    let read = |p: &Path| std::fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()));
+    let entries = vec![
+        ("SystemStructure.ssd".to_string(), ssd.into_bytes()),
+        (format!("resources/{plant_id}.fmu"), read(plant_fmu)?),
+        (
+            format!("resources/{controller_id}.fmu"),
+            read(controller_fmu)?,
+        ),
+    ];
+    zip_file(path, &entries)?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// `fmi3/ClosedLoop.ssp` at `path`: the loop of [`write_ssp`] in SSP 2.0 (`version="2.0"`;
+/// SSP 2.0 keeps SSP 1.0's namespaces), which names FMI 3.0 components as they are: each
+/// connector is an FMI 3.0 variable (`q`, `qdot`, `u`: `<ssc:Float64>` arrays with their
+/// `<ssc:Dimension size="3"/>`), and one connection per array (SSP 2.0 connects array
+/// connectors element by element). The components' `implementation` is left to the
+/// importer ("any"); the annotations and experiment are [`write_ssp`]'s.
+fn write_ssp2(
+    path: &Path,
+    (plant, plant_fmu): (&model_description::fmi3::ModelDescription, &Path),
+    (controller, controller_fmu): (&model_description::fmi3::ModelDescription, &Path),
+) -> Result<(), String> {
+    use model_description::fmi3;
+    let arrays = [
+        ("plant", "q", "controller", "q"),
+        ("plant", "qdot", "controller", "qdot"),
+        ("controller", "u", "plant", "u"),
+    ];
+    let mut connectors = [String::new(), String::new()];
+    let mut connections = String::new();
+    for (from, fv, to, tv) in arrays {
+        for (element, name) in [(from, fv), (to, tv)] {
+            let (md, out) = if element == "plant" {
+                (plant, &mut connectors[0])
+            } else {
+                (controller, &mut connectors[1])
+            };
+            let v = md
+                .variable(name)
+                .ok_or_else(|| format!("{element} has no variable {name} to connect"))?;
+            let kind = match v.causality {
+                fmi3::Causality::Input => "input",
+                fmi3::Causality::Output => "output",
+                other => return Err(format!("{element}.{name} has causality {other:?}")),
+            };
+            let mut dims = String::new();
+            for d in &v.dimensions {
+                match d {
+                    fmi3::Dimension::Fixed(n) => {
+                        dims.push_str(&format!("<ssc:Dimension size=\"{n}\"/>"))
+                    }
+                    fmi3::Dimension::Variable(_) => {
+                        return Err(format!("{element}.{name}: a structural dimension"));
+                    }
+                }
+            }
+            out.push_str(&format!(
+                "          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:{}/>{dims}</ssd:Connector>\n",
+                escape(name),
+                v.variable_type().as_str()
+            ));
+        }
+        connections.push_str(&format!(
+            "      <ssd:Connection startElement=\"{from}\" startConnector=\"{fv}\" endElement=\"{to}\" endConnector=\"{tv}\"/>\n"
+        ));
+    }
+    let id = |md: &fmi3::ModelDescription| {
+        md.co_simulation
+            .as_ref()
+            .map(|c| c.model_identifier.clone())
+            .unwrap_or_default()
+    };
+    let (plant_id, controller_id) = (id(plant), id(controller));
+    let [plant_connectors, controller_connectors] = connectors;
+    let ssd = format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="2.0" name="ClosedLoop" generationTool="rise-fmu fmu-pack">
+  <ssd:System name="ClosedLoop" description="Three coupled inverted pendulums under RISE control (Fig. 4 of the paper with the default parameters), FMI 3.0">
+    <ssd:Elements>
+      <ssd:Component name="plant" type="application/x-fmu-sharedlibrary" source="resources/{plant_id}.fmu">
+        <ssd:Connectors>
+{plant_connectors}        </ssd:Connectors>
+      </ssd:Component>
+      <ssd:Component name="controller" type="application/x-fmu-sharedlibrary" source="resources/{controller_id}.fmu">
+        <ssd:Connectors>
+{controller_connectors}        </ssd:Connectors>
+      </ssd:Component>
+    </ssd:Elements>
+    <ssd:Connections>
+{connections}    </ssd:Connections>
+    <ssd:Annotations>
+      <ssc:Annotation type="org.openmodelica">
+        <oms:Annotations xmlns:oms="{OMS_NS}">
+          <oms:SimulationInformation>
+            <oms:FixedStepMaster description="oms-ma" stepSize="0.001" relativeTolerance="0.0001"/>
+          </oms:SimulationInformation>
+        </oms:Annotations>
+      </ssc:Annotation>
+    </ssd:Annotations>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="20">
+    <ssd:Annotations>
+      <ssc:Annotation type="org.openmodelica">
+        <oms:Annotations xmlns:oms="{OMS_NS}">
+          <oms:SimulationInformation resultFile="ClosedLoop_res.mat" loggingInterval="0" bufferSize="10" signalFilter=".*"/>
+        </oms:Annotations>
+      </ssc:Annotation>
+    </ssd:Annotations>
+  </ssd:DefaultExperiment>
+</ssd:SystemStructureDescription>
+"#
     );
     let read = |p: &Path| std::fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()));
     let entries = vec![
