@@ -1,4 +1,5 @@
-//! `rise-cosim`: run FMI 2.0 Co-Simulation FMUs and SSP 1.0 systems from the command line.
+//! `rise-cosim`: run FMI 2.0 and 3.0 FMUs (Co-Simulation and Model Exchange) and SSP 1.0 and
+//! 2.0 systems from the command line.
 //!
 //! Exit codes: 0 success; 2 usage errors (a command line that cannot be parsed, or a value
 //! on it that no system could accept: `--step -1e-3`, `--stop-time` before the start time,
@@ -54,10 +55,12 @@ mod tune_cmd;
 /// `--max-rows` by default: 10^7 rows (the paper's runs have 20 001).
 const DEFAULT_MAX_ROWS: u64 = 10_000_000;
 
-const ABOUT: &str = "Co-simulation master for FMI 2.0 Co-Simulation FMUs and SSP 1.0 systems";
+const ABOUT: &str =
+    "Co-simulation master for FMI 2.0 and 3.0 FMUs (Co-Simulation, Model Exchange) and SSP systems";
 
 const LONG_ABOUT: &str = "\
-Co-simulation master for FMI 2.0 Co-Simulation FMUs and SSP 1.0 systems.
+Co-simulation master for FMI 2.0 and 3.0 FMUs (Co-Simulation and Model Exchange) and SSP 1.0
+and 2.0 systems.
 
 A SYSTEM is an SSP archive (.ssp), a bare system structure description (.ssd, component
 sources relative to it) or a single FMU (.fmu). A single FMU is a system of one component

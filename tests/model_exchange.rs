@@ -265,14 +265,9 @@ fn interface_refusals_name_the_instance_and_the_interface() {
     );
     let o = run(&[ball.to_str().unwrap(), "--interface", "fast"]);
     assert_eq!(cli::code(&o), 2, "{}", cli::stderr(&o));
-    // Isolation is not offered for Model Exchange.
+    // Isolation serves Model Exchange too (the same rows: tests/isolate.rs).
     let o = run(&[ball.to_str().unwrap(), "--isolate"]);
-    assert_eq!(cli::code(&o), 3, "{}", cli::stderr(&o));
-    assert!(
-        cli::stderr(&o).contains("Model Exchange"),
-        "{}",
-        cli::stderr(&o)
-    );
+    assert_eq!(cli::code(&o), 0, "{}", cli::stderr(&o));
     // The library's choice refuses the same way.
     let system = System::load(&ball).unwrap();
     let mut choice = InterfaceChoice::default();

@@ -1,5 +1,5 @@
 //! `cosim`: co-simulation of FMI 2.0 and FMI 3.0 FMUs (Co-Simulation and Model Exchange) and
-//! SSP 1.0 systems.
+//! SSP 1.0 and 2.0 systems.
 //!
 //! A library for any FMU, knowing nothing of a particular model, of a command line or of
 //! plots. From the bottom up:
@@ -13,7 +13,7 @@
 //!   so that everything above drives both versions alike;
 //! - [`fmu`] ties them together: [`Fmu::open`] checks the model description, loads the
 //!   binary and instantiates it;
-//! - [`ssp`] and [`system`] read SSP 1.0 (`.ssp`, `.ssd`, `.ssv`) into a [`System`]:
+//! - [`ssp`] and [`system`] read SSP 1.0 and 2.0 (`.ssp`, `.ssd`, `.ssv`) into a [`System`]:
 //!   components, checked connections, typed parameter bindings;
 //! - [`isolate`] runs each FMU instance in a worker process of its own, so that an FMU's
 //!   crash fails only the run it is in;

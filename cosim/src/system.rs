@@ -3,7 +3,7 @@
 //!
 //! A system comes from one of three files ([`System::load`]):
 //!
-//! - an SSP 1.0 archive `.ssp` (`SystemStructure.ssd` at its root, component sources
+//! - an SSP 1.0 or 2.0 archive `.ssp` (`SystemStructure.ssd` at its root, component sources
 //!   relative to the archive root, e.g. `resources/PendulumPlant.fmu`);
 //! - a bare `.ssd` file (component sources relative to the `.ssd`'s folder, or absolute,
 //!   or `file:` URIs);
@@ -184,7 +184,7 @@ impl System {
         })
     }
 
-    /// An SSP 1.0 archive: extracted safely, then `SystemStructure.ssd` is read.
+    /// An SSP 1.0 or 2.0 archive: extracted safely, then `SystemStructure.ssd` is read.
     pub fn from_ssp(path: impl AsRef<Path>) -> Result<System, Error> {
         let path = path.as_ref();
         let extracted = archive::extract(path)?;
