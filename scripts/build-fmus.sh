@@ -127,8 +127,10 @@ fi
 # carry two copies of the symbols. The host build is exactly what it was before there were
 # other platforms; a cross build compiles only the library. The same binary goes into the
 # FMI 2.0 folder $staging/<id> and the FMI 3.0 folder $staging/fmi3/<id>.
-# A package that builds several FMUs (fmu-chain) picks one with the features of its row.
-while read -r package lib id describe extra; do
+# A package that builds several FMUs (fmu-chain) picks one with the features of its row; the
+# row's last column names the FMI versions of its archives (2,3; fmu-chain's fixed sizes 2 only;
+# the structural PendulumChain 3 only).
+while read -r package lib id describe extra versions; do
     dir="$staging/$id"
     dir3="$staging/fmi3/$id"
     features="$package/export"
@@ -138,9 +140,18 @@ while read -r package lib id describe extra; do
     fi
     cargo build --release -q -p "$package" --features "$features"
     mkdir -p "$dir" "$dir3"
-    "$release/$describe" "$dir"
+    with_fmi2=1
+    if [[ "$versions" == *2* ]]; then
+        "$release/$describe" "$dir"
+    else
+        rm -rf "$dir"
+        with_fmi2=0
+    fi
     with_fmi3=1
-    if ! "$release/$describe" --fmi-version 3 "$dir3" >"$staging/describe3.log" 2>&1; then
+    if [[ "$versions" != *3* ]]; then
+        rm -rf "$dir3"
+        with_fmi3=0
+    elif ! "$release/$describe" --fmi-version 3 "$dir3" >"$staging/describe3.log" 2>&1; then
         echo "build-fmus.sh: WARNING: no FMI 3.0 archive of $id: $describe --fmi-version 3 failed: $(tail -n 1 "$staging/describe3.log")" >&2
         rm -rf "$dir3"
         with_fmi3=0
@@ -152,7 +163,7 @@ while read -r package lib id describe extra; do
         if [[ -n "$target" ]]; then
             cargo build --release -q -p "$package" --features "$features" --lib --target "$target"
         fi
-        if [[ "$fmi2" != - ]]; then
+        if [[ "$fmi2" != - ]] && ((with_fmi2)); then
             mkdir -p "$dir/binaries/$fmi2"
             cp "$libdir/$prefix$lib.$ext" "$dir/binaries/$fmi2/$id.$ext"
         fi

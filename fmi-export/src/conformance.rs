@@ -65,7 +65,9 @@ fn instance<M: Model>() -> (Instance<M>, Log) {
 
 /// All Real outputs, bit for bit.
 fn outputs<M: Model>(i: &mut Instance<M>) -> Result<Vec<u64>, String> {
-    let vrs: Vec<u32> = M::info()
+    let vrs: Vec<u32> = i
+        .model
+        .table()
         .variables
         .iter()
         .enumerate()
@@ -522,5 +524,242 @@ fn restored_states_are_validated<M: Model>(
         i.do_step(t, h),
         Status::Ok,
     )?;
+    Ok(())
+}
+
+/// The FMI 3.0 structural parameters of a model declared with [`crate::structural!`]: its
+/// description validates and reads back equal; at every declared size `n`, set in
+/// Instantiated Mode and again in Configuration Mode, the per-`n` arrays take `n` elements
+/// (another count is refused), the instance has its size's continuous states, and a step
+/// works; a size not declared, a dependent parameter that disagrees with `n` and a set after
+/// fmi3EnterInitializationMode are refused naming the reason; fmi3Reset returns to the
+/// default size; an FMU state saved at another size (in memory and serialised) restores that
+/// size and continues bit for bit.
+pub fn check_structural<M: Model>() -> Result<(), String> {
+    use crate::instance::{Version, Want};
+    use crate::model::Interface;
+    use crate::structural::Structure;
+    let s = M::structure().ok_or("the model has no structural parameters")?;
+    let md = crate::structural::structural_description::<M>();
+    let problems = md.validate();
+    if !problems.is_empty() {
+        return Err(format!("the FMI 3.0 description: {problems:?}"));
+    }
+    let back = model_description::fmi3::ModelDescription::from_xml(&md.to_xml())
+        .map_err(|e| format!("the FMI 3.0 description does not read back: {e}"))?;
+    if back != md {
+        return Err("the FMI 3.0 description reads back different".into());
+    }
+    // An array sized by n: the first Float64 variable whose Dimension is n's value reference.
+    let n_vr = Structure::vr(0);
+    let probe = md
+        .model_variables
+        .iter()
+        .find(|v| v.dimensions == [model_description::fmi3::Dimension::Variable(n_vr)])
+        .ok_or("no array is sized by n")?;
+    let (probe_name, probe_vr) = (probe.name.clone(), probe.value_reference);
+    let new = |log: &Log, interface| {
+        Instance::<M>::with_interface(
+            "structural",
+            Box::new(log.clone()),
+            false,
+            interface,
+            Version::Fmi3,
+        )
+    };
+    let f = "fmi3SetUInt64";
+    for &n in s.sizes {
+        for configuration in [false, true] {
+            let log = Log::default();
+            let mut i = new(&log, Interface::CoSimulation);
+            if configuration {
+                expect(
+                    "fmi3EnterConfigurationMode",
+                    i.enter_configuration_mode(),
+                    Status::Ok,
+                )?;
+                let mut x = vec![0.0; n];
+                expect(
+                    "fmi3GetFloat64 in Configuration Mode",
+                    i.get3("fmi3GetFloat64", Want::Real, &[probe_vr], n, |k, v| {
+                        x[k] = v
+                    }),
+                    Status::Error,
+                )?;
+            }
+            expect(
+                &format!("n = {n}"),
+                i.set_structural(f, &[n_vr], &[n as u64]),
+                Status::Ok,
+            )?;
+            if configuration {
+                expect(
+                    "fmi3ExitConfigurationMode",
+                    i.exit_configuration_mode(),
+                    Status::Ok,
+                )?;
+            }
+            let mut got = [0u64; 1];
+            expect(
+                "fmi3GetUInt64(n)",
+                i.get_structural("fmi3GetUInt64", &[n_vr], &mut got),
+                Status::Ok,
+            )?;
+            if got[0] != n as u64 || i.size() != n {
+                return Err(format!(
+                    "n = {n} was set, but the instance has n = {}",
+                    got[0]
+                ));
+            }
+            for k in 1..s.params.len() {
+                let (vr, want) = (Structure::vr(k), s.value(k, n));
+                expect(
+                    &format!("{} = {want} at n = {n}", s.params[k].name),
+                    i.set_structural(f, &[vr], &[want]),
+                    Status::Ok,
+                )?;
+                expect(
+                    &format!("{} = {} at n = {n}", s.params[k].name, want + 1),
+                    i.set_structural(f, &[vr], &[want + 1]),
+                    Status::Error,
+                )?;
+                if !log.last().contains(s.params[k].name) {
+                    return Err(format!(
+                        "the refusal of {} does not name it: {}",
+                        s.params[k].name,
+                        log.last()
+                    ));
+                }
+            }
+            expect(
+                "fmi3EnterInitializationMode",
+                i.setup_experiment(None, 0.0, None),
+                Status::Ok,
+            )?;
+            expect(
+                "fmi3EnterInitializationMode",
+                i.enter_initialization_mode(),
+                Status::Ok,
+            )?;
+            expect(
+                "n set in Initialization Mode",
+                i.set_structural(f, &[n_vr], &[s.default as u64]),
+                Status::Error,
+            )?;
+            expect(
+                "fmi3ExitInitializationMode",
+                i.exit_initialization_mode(),
+                Status::Ok,
+            )?;
+            let mut x = vec![f64::NAN; n + 1];
+            expect(
+                &format!("fmi3GetFloat64({probe_name}) with nValues = {n}"),
+                i.get3("fmi3GetFloat64", Want::Real, &[probe_vr], n, |k, v| {
+                    x[k] = v
+                }),
+                Status::Ok,
+            )?;
+            if x[..n].iter().any(|v| v.is_nan()) {
+                return Err(format!(
+                    "{probe_name} at n = {n}: not every element was written"
+                ));
+            }
+            expect(
+                &format!("fmi3GetFloat64({probe_name}) with nValues = {}", n + 1),
+                i.get3("fmi3GetFloat64", Want::Real, &[probe_vr], n + 1, |k, v| {
+                    x[k] = v
+                }),
+                Status::Error,
+            )?;
+            if !log.last().contains("nValues") {
+                return Err(format!(
+                    "a wrong nValues is refused without naming it: {}",
+                    log.last()
+                ));
+            }
+            expect(
+                &format!("fmi3DoStep at n = {n}"),
+                i.do_step(0.0, 1e-3),
+                Status::Ok,
+            )?;
+            expect("fmi3Reset", i.reset(), Status::Ok)?;
+            if i.size() != s.default {
+                return Err(format!(
+                    "fmi3Reset left n = {}, not the default {}",
+                    i.size(),
+                    s.default
+                ));
+            }
+        }
+        let log = Log::default();
+        let me = new(&log, Interface::ModelExchange);
+        let mut me = me;
+        expect(
+            "ME: n",
+            me.set_structural(f, &[n_vr], &[n as u64]),
+            Status::Ok,
+        )?;
+        if me.n_states() != me.model.table().n_states()
+            || me.model.table().heads().len() != M::info().heads().len()
+        {
+            return Err(format!("n = {n}: the table of the size is not in use"));
+        }
+    }
+    // Refusals.
+    let log = Log::default();
+    let mut i = new(&log, Interface::CoSimulation);
+    let bad = s.sizes.last().copied().unwrap_or(0) as u64 + 1;
+    expect(
+        &format!("n = {bad}"),
+        i.set_structural(f, &[n_vr], &[bad]),
+        Status::Error,
+    )?;
+    if !log.last().contains(&s.sizes_text()) {
+        return Err(format!(
+            "the refusal of n = {bad} does not name the sizes: {}",
+            log.last()
+        ));
+    }
+    expect("n = 0", i.set_structural(f, &[n_vr], &[0]), Status::Error)?;
+    expect(
+        "nValues = 2 for one reference",
+        i.set_structural(f, &[n_vr], &[3, 3]),
+        Status::Error,
+    )?;
+    // FMU state at another size.
+    let big = *s.sizes.last().expect("a size");
+    let mut a = new(&log, Interface::CoSimulation);
+    expect(
+        "n = max",
+        a.set_structural(f, &[n_vr], &[big as u64]),
+        Status::Ok,
+    )?;
+    expect("setup", a.setup_experiment(None, 0.0, None), Status::Ok)?;
+    expect("init", a.enter_initialization_mode(), Status::Ok)?;
+    expect("exit init", a.exit_initialization_mode(), Status::Ok)?;
+    let h = 1e-3;
+    steps(&mut a, 0.0, h, 3)?;
+    let saved = a.snapshot();
+    let bytes = saved.serialize();
+    let cont = steps(&mut a, 3.0 * h, h, 3)?;
+    for restored in [saved, Snapshot::<M>::deserialize(&bytes)?] {
+        let mut b = new(&log, Interface::CoSimulation);
+        expect(
+            "fmi3SetFMUState at another size",
+            b.restore(&restored),
+            Status::Ok,
+        )?;
+        if b.size() != big {
+            return Err(format!(
+                "a state saved at n = {big} restored n = {}",
+                b.size()
+            ));
+        }
+        if steps(&mut b, 3.0 * h, h, 3)? != cont {
+            return Err(format!(
+                "the state saved at n = {big} does not continue bit for bit"
+            ));
+        }
+    }
     Ok(())
 }

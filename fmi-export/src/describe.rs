@@ -36,10 +36,11 @@ pub fn write_files_fmi3<M: Model>(dir: &Path, equations_html: &str) -> Result<()
     let write = |path: &Path, text: String| {
         std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
     };
-    write(
-        &dir.join("modelDescription.xml"),
-        info.model_description_fmi3_xml(),
-    )?;
+    let xml = match M::structure() {
+        Some(_) => crate::structural::structural_description::<M>().to_xml(),
+        None => info.model_description_fmi3_xml(),
+    };
+    write(&dir.join("modelDescription.xml"), xml)?;
     write(
         &doc_dir.join("index.html"),
         documentation(info, equations_html),

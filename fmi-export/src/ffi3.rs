@@ -411,8 +411,97 @@ pub unsafe fn get_number<M: Model>(
                 return null_argument(inst, function, "the count");
             }
             // SAFETY: non-null and valid for one write (FMI contract).
-            n.write(if states { M::info().n_states() } else { 0 });
+            n.write(if states { inst.n_states() } else { 0 });
             Status::Ok
+        })
+    }
+}
+
+/// fmi3GetUInt64: the structural parameters ([`crate::structural`]); a model without them
+/// has no UInt64 variable.
+///
+/// # Safety
+/// `c` as in [`with`]; `vrs` points to `nvr` references, `values` to `n` writable values.
+pub unsafe fn get_uint64<M: Model>(
+    c: Fmi3Instance,
+    vrs: *const Fmi3ValueReference,
+    nvr: usize,
+    values: *mut Fmi3UInt64,
+    n: usize,
+) -> Fmi3Status {
+    if M::structure().is_none() {
+        // SAFETY: the caller's contract, passed on.
+        return unsafe { no_such_type::<M>(c, "fmi3GetUInt64", "UInt64", false, vrs, nvr) };
+    }
+    // SAFETY: c is a live instance (caller's contract).
+    unsafe {
+        with::<M>(c, "fmi3GetUInt64", |inst| {
+            // SAFETY: the arrays' lengths as the FMI contract gives them.
+            let (Ok(vrs), Ok(out)) = (slice(vrs, nvr), slice_mut(values, n)) else {
+                return null_argument(inst, "fmi3GetUInt64", "valueReferences or values");
+            };
+            inst.get_structural("fmi3GetUInt64", vrs, out)
+        })
+    }
+}
+
+/// fmi3SetUInt64: the structural parameters ([`crate::structural`]).
+///
+/// # Safety
+/// `c` as in [`with`]; `vrs` points to `nvr` references, `values` to `n` values.
+pub unsafe fn set_uint64<M: Model>(
+    c: Fmi3Instance,
+    vrs: *const Fmi3ValueReference,
+    nvr: usize,
+    values: *const Fmi3UInt64,
+    n: usize,
+) -> Fmi3Status {
+    if M::structure().is_none() {
+        // SAFETY: the caller's contract, passed on.
+        return unsafe { no_such_type::<M>(c, "fmi3SetUInt64", "UInt64", true, vrs, nvr) };
+    }
+    // SAFETY: c is a live instance (caller's contract).
+    unsafe {
+        with::<M>(c, "fmi3SetUInt64", |inst| {
+            // SAFETY: the arrays' lengths as the FMI contract gives them.
+            let (Ok(vrs), Ok(values)) = (slice(vrs, nvr), slice(values, n)) else {
+                return null_argument(inst, "fmi3SetUInt64", "valueReferences or values");
+            };
+            inst.trace(|| format!("fmi3SetUInt64(vr={vrs:?}, values={values:?})"));
+            inst.set_structural("fmi3SetUInt64", vrs, values)
+        })
+    }
+}
+
+/// fmi3EnterConfigurationMode (`enter`) and fmi3ExitConfigurationMode.
+///
+/// # Safety
+/// `c` as in [`with`].
+pub unsafe fn configuration_mode<M: Model>(c: Fmi3Instance, enter: bool) -> Fmi3Status {
+    let f = if enter {
+        "fmi3EnterConfigurationMode"
+    } else {
+        "fmi3ExitConfigurationMode"
+    };
+    if M::structure().is_none() {
+        // SAFETY: c is a live instance (caller's contract).
+        return unsafe {
+            crate::ffi::unsupported::<M>(
+                c,
+                f,
+                mask::RESET,
+                "the model has no structural parameters",
+            )
+        };
+    }
+    // SAFETY: c is a live instance (caller's contract).
+    unsafe {
+        with::<M>(c, f, |inst| {
+            if enter {
+                inst.enter_configuration_mode()
+            } else {
+                inst.exit_configuration_mode()
+            }
         })
     }
 }
@@ -555,7 +644,26 @@ macro_rules! export_fmi3 {
             $crate::__fmi3_no_values!(fmi3GetInt16, fmi3SetInt16, Fmi3Int16, "Int16");
             $crate::__fmi3_no_values!(fmi3GetUInt16, fmi3SetUInt16, Fmi3UInt16, "UInt16");
             $crate::__fmi3_no_values!(fmi3GetUInt32, fmi3SetUInt32, Fmi3UInt32, "UInt32");
-            $crate::__fmi3_no_values!(fmi3GetUInt64, fmi3SetUInt64, Fmi3UInt64, "UInt64");
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3GetUInt64(
+                c: Fmi3Instance,
+                vrs: *const Fmi3ValueReference,
+                nvr: usize,
+                values: *mut Fmi3UInt64,
+                n: usize,
+            ) -> Fmi3Status {
+                unsafe { get_uint64::<M>(c, vrs, nvr, values, n) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi3SetUInt64(
+                c: Fmi3Instance,
+                vrs: *const Fmi3ValueReference,
+                nvr: usize,
+                values: *const Fmi3UInt64,
+                n: usize,
+            ) -> Fmi3Status {
+                unsafe { set_uint64::<M>(c, vrs, nvr, values, n) }
+            }
             $crate::__fmi3_no_values!(fmi3GetString, fmi3SetString, Fmi3String, "String");
 
             #[unsafe(no_mangle)]
@@ -689,11 +797,11 @@ macro_rules! export_fmi3 {
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: Fmi3Instance) -> Fmi3Status {
-                unsafe { $crate::ffi::unsupported::<M>(c, "fmi3EnterConfigurationMode", $crate::mask::RESET, "the model has no structural parameters") }
+                unsafe { configuration_mode::<M>(c, true) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: Fmi3Instance) -> Fmi3Status {
-                unsafe { $crate::ffi::unsupported::<M>(c, "fmi3ExitConfigurationMode", $crate::mask::RESET, "the model has no structural parameters") }
+                unsafe { configuration_mode::<M>(c, false) }
             }
             $crate::__fmi3_no_clocks!(fmi3GetIntervalDecimal(*mut Fmi3Float64, *mut Fmi3IntervalQualifier));
             $crate::__fmi3_no_clocks!(fmi3GetIntervalFraction(*mut Fmi3UInt64, *mut Fmi3UInt64, *mut Fmi3IntervalQualifier));

@@ -37,6 +37,8 @@ pub enum MachineState {
     EventMode = 1 << 8,
     /// Model Exchange: Continuous-Time Mode, where the master integrates.
     ContinuousTimeMode = 1 << 9,
+    /// FMI 3.0 Configuration Mode: only structural parameters may be set.
+    ConfigurationMode = 1 << 10,
 }
 
 impl MachineState {
@@ -47,6 +49,8 @@ impl MachineState {
         match self {
             MachineState::EventMode => 3,
             MachineState::ContinuousTimeMode => 5,
+            // Never saved (no FMU state in Configuration Mode), so never read back.
+            MachineState::ConfigurationMode => 6,
             s => s as u32 as u8,
         }
     }
@@ -86,10 +90,15 @@ pub mod mask {
         | Error as u32
         | EventMode as u32
         | ContinuousTimeMode as u32;
-    pub const SET_DEBUG_LOGGING: u32 = ANY_ALIVE;
-    pub const FREE_INSTANCE: u32 = ANY_ALIVE;
-    pub const RESET: u32 = ANY_ALIVE;
+    pub const SET_DEBUG_LOGGING: u32 = ANY_ALIVE | ConfigurationMode as u32;
+    pub const FREE_INSTANCE: u32 = ANY_ALIVE | ConfigurationMode as u32;
+    pub const RESET: u32 = ANY_ALIVE | ConfigurationMode as u32;
     pub const FMU_STATE: u32 = ANY_ALIVE;
+    // FMI 3.0 structural parameters (fixed: no Reconfiguration Mode).
+    pub const ENTER_CONFIGURATION_MODE: u32 = Instantiated as u32;
+    pub const EXIT_CONFIGURATION_MODE: u32 = ConfigurationMode as u32;
+    pub const SET_STRUCTURAL: u32 = Instantiated as u32 | ConfigurationMode as u32;
+    pub const GET_STRUCTURAL: u32 = GET | Instantiated as u32 | ConfigurationMode as u32;
     pub const SETUP_EXPERIMENT: u32 = Instantiated as u32;
     pub const ENTER_INITIALIZATION_MODE: u32 = Instantiated as u32;
     pub const EXIT_INITIALIZATION_MODE: u32 = InitializationMode as u32;
@@ -241,7 +250,8 @@ impl<M: Model> Instance<M> {
         interface: Interface,
         version: Version,
     ) -> Self {
-        let info = M::info();
+        let model = M::new();
+        let info = model.table();
         Instance {
             name: name.to_string(),
             sink,
@@ -251,7 +261,7 @@ impl<M: Model> Instance<M> {
             experiment: Experiment::default(),
             time: 0.0,
             values: Values::from_start(info),
-            model: M::new(),
+            model,
             dirty: true,
             resource_dir: None,
             interface,
@@ -472,7 +482,7 @@ impl<M: Model> Instance<M> {
         if !self.allowed(f, mask::EXIT_INITIALIZATION_MODE) {
             return Status::Error;
         }
-        if let Err(reason) = crate::model::validate::<M>(&self.values) {
+        if let Err(reason) = crate::model::validate(&self.model, &self.values) {
             return self.error(&format!("{f}: {reason}"));
         }
         self.model.initialize(&self.values, &self.experiment);
@@ -517,8 +527,8 @@ impl<M: Model> Instance<M> {
         self.state = MachineState::Instantiated;
         self.experiment = Experiment::default();
         self.time = 0.0;
-        self.values = Values::from_start(M::info());
         self.model = M::new();
+        self.values = Values::from_start(self.model.table());
         self.dirty = true;
         Status::Ok
     }
@@ -532,7 +542,7 @@ impl<M: Model> Instance<M> {
     fn refresh(&mut self, function: &str) -> Result<(), Status> {
         if self.dirty {
             if self.state == MachineState::InitializationMode {
-                if let Err(reason) = crate::model::validate_declared::<M>(&self.values) {
+                if let Err(reason) = crate::model::validate_declared(&self.model, &self.values) {
                     return Err(self.error(&format!(
                         "{function}: the values cannot be computed in Initialization Mode: {reason}"
                     )));
@@ -552,8 +562,9 @@ impl<M: Model> Instance<M> {
     /// Evaluate the right-hand side into the derivative variables (`der(qdot[1])`).
     fn refresh_derivatives(&mut self) {
         let mut dx = std::mem::take(&mut self.dx);
+        dx.resize(self.model.table().n_states(), 0.0);
         self.model.derivatives(&self.values, self.time, &mut dx);
-        for (&(_, d), &v) in M::info().states().iter().zip(&dx) {
+        for (&(_, d), &v) in self.model.table().states().iter().zip(&dx) {
             self.values.set(d, v);
         }
         self.dx = dx;
@@ -563,7 +574,7 @@ impl<M: Model> Instance<M> {
     /// logged refusal. One byte read on the hot path; the table's rows only for the message.
     #[inline]
     fn check_type(&self, function: &str, vr: u32, want: Want) -> Result<Access, Status> {
-        let info = M::info();
+        let info = self.model.table();
         match info.access(vr) {
             Some(access) if want.accepts(access) => Ok(access),
             Some(_) => Err(self.error(&format!(
@@ -677,7 +688,7 @@ impl<M: Model> Instance<M> {
         } else {
             SetPhase::BeforeInit
         };
-        let info = M::info();
+        let info = self.model.table();
         let value_at = |k: usize| to_f64(values[k]);
         // The hot path (inputs between steps, anything before initialisation): every
         // reference exists, has the wanted type, may be set now, is no enumeration, and is
@@ -759,7 +770,7 @@ impl<M: Model> Instance<M> {
             for (k, &vr) in vrs.iter().enumerate() {
                 candidate.set(vr as usize, value_at(k));
             }
-            if let Err(reason) = crate::model::validate::<M>(&candidate) {
+            if let Err(reason) = crate::model::validate(&self.model, &candidate) {
                 return self.error(&format!("{function}: refused: {reason}"));
             }
             self.values = candidate;
@@ -777,22 +788,191 @@ impl<M: Model> Instance<M> {
     /// The table's elements of FMI 3.0 variable `vr` (an array's first element's value
     /// reference, or a scalar's): `(first, len)`.
     fn span3(&self, function: &str, vr: u32) -> Result<(usize, usize), Status> {
-        let info = M::info();
-        match info.variables.get(vr as usize) {
+        // The FMI 3.0 layout: the table of a model of one size; for a model with structural
+        // parameters, the default size's, mapped onto the table of the size in use.
+        let layout = M::info();
+        match layout.variables.get(vr as usize) {
             Some(v) => match &v.array {
-                None => Ok((vr as usize, 1)),
-                Some(a) if a.index == 0 => Ok((vr as usize, a.len)),
-                Some(a) => Err(self.error(&format!(
+                Some(a) if a.index != 0 => Err(self.error(&format!(
                     "{function}: unknown value reference {vr} (FMI 3.0: the array {} has value reference {})",
                     a.base,
                     vr as usize - a.index
                 ))),
+                array => {
+                    let table = self.model.table();
+                    if std::ptr::eq(layout, table) {
+                        return Ok((vr as usize, array.as_ref().map_or(1, |a| a.len)));
+                    }
+                    let k = layout.head_index(vr as usize).expect("a head of the layout");
+                    let first = table.heads()[k];
+                    let len = table.variables[first].array.as_ref().map_or(1, |a| a.len);
+                    Ok((first, len))
+                }
             },
             None if vr == TIME_VR => Ok((usize::MAX, 1)),
-            None => Err(self.error(&format!(
-                "{function}: unknown value reference {vr}"
-            ))),
+            None => match M::structure().and_then(|s| s.param_of(vr).map(|k| (s, k))) {
+                Some((s, k)) => Err(self.error(&format!(
+                    "{function}: value reference {vr} is the structural parameter {}, a UInt64 (fmi3GetUInt64, fmi3SetUInt64)",
+                    s.params[k].name
+                ))),
+                None => Err(self.error(&format!("{function}: unknown value reference {vr}"))),
+            },
         }
+    }
+
+    // ----- FMI 3.0 structural parameters ---------------------------------------------
+
+    /// The number of continuous states of the size in use.
+    pub fn n_states(&self) -> usize {
+        self.model.table().n_states()
+    }
+
+    /// The size in use (the structural parameter `n`; 0 for a model of one size).
+    pub fn size(&self) -> usize {
+        self.model.size()
+    }
+
+    /// fmi3EnterConfigurationMode (from Instantiated; the structural parameters are fixed,
+    /// so there is no Reconfiguration Mode).
+    pub fn enter_configuration_mode(&mut self) -> Status {
+        let f = "fmi3EnterConfigurationMode";
+        if M::structure().is_none() {
+            return self.error(&format!("{f}: the model has no structural parameters"));
+        }
+        if !self.allowed(f, mask::ENTER_CONFIGURATION_MODE) {
+            return Status::Error;
+        }
+        self.state = MachineState::ConfigurationMode;
+        Status::Ok
+    }
+
+    /// fmi3ExitConfigurationMode: back to Instantiated with the size set.
+    pub fn exit_configuration_mode(&mut self) -> Status {
+        let f = "fmi3ExitConfigurationMode";
+        if M::structure().is_none() {
+            return self.error(&format!("{f}: the model has no structural parameters"));
+        }
+        if !self.allowed(f, mask::EXIT_CONFIGURATION_MODE) {
+            return Status::Error;
+        }
+        self.state = MachineState::Instantiated;
+        let n = self.model.size();
+        self.log(Status::Ok, "logEvents", &format!("{f}: n = {n}"));
+        Status::Ok
+    }
+
+    /// fmi3GetUInt64 of the structural parameters.
+    pub fn get_structural(&mut self, function: &str, vrs: &[u32], out: &mut [u64]) -> Status {
+        let Some(s) = M::structure() else {
+            return self.error(&format!("{function}: the model has no UInt64 variables"));
+        };
+        if !self.allowed(function, mask::GET_STRUCTURAL) {
+            return Status::Error;
+        }
+        if vrs.len() != out.len() {
+            return self.error(&format!(
+                "{function}: the variables have {} values, but nValues = {}",
+                vrs.len(),
+                out.len()
+            ));
+        }
+        let n = self.model.size();
+        for (k, &vr) in vrs.iter().enumerate() {
+            match s.param_of(vr) {
+                Some(p) => out[k] = s.value(p, n),
+                None => return self.not_structural(function, s, vr),
+            }
+        }
+        Status::Ok
+    }
+
+    fn not_structural(&self, function: &str, s: &crate::structural::Structure, vr: u32) -> Status {
+        let known: Vec<String> = (0..s.params.len())
+            .map(|k| {
+                format!(
+                    "{} ({})",
+                    s.params[k].name,
+                    crate::structural::Structure::vr(k)
+                )
+            })
+            .collect();
+        self.error(&format!(
+            "{function}: value reference {vr} is not a UInt64 variable (the UInt64 variables are the structural parameters {})",
+            known.join(", ")
+        ))
+    }
+
+    /// fmi3SetUInt64 of the structural parameters, in Instantiated or Configuration Mode:
+    /// `n` must be a declared size and every other structural parameter its value for that
+    /// `n` (they follow `n`). A new `n` switches the instance to the model of that size, every
+    /// variable at its start value for it. All or nothing.
+    pub fn set_structural(&mut self, function: &str, vrs: &[u32], values: &[u64]) -> Status {
+        let Some(s) = M::structure() else {
+            return self.error(&format!("{function}: the model has no UInt64 variables"));
+        };
+        if !self.allowed(function, mask::SET_STRUCTURAL) {
+            self.log(
+                Status::Error,
+                "logStatusError",
+                &format!(
+                    "{function}: the structural parameter {} is set in Instantiated or Configuration Mode only (before fmi3EnterInitializationMode)",
+                    s.params[0].name
+                ),
+            );
+            return Status::Error;
+        }
+        if vrs.len() != values.len() {
+            return self.error(&format!(
+                "{function}: the variables have {} values, but nValues = {}",
+                vrs.len(),
+                values.len()
+            ));
+        }
+        let mut n = self.model.size();
+        for (&vr, &v) in vrs.iter().zip(values) {
+            match s.param_of(vr) {
+                Some(0) => {
+                    if !usize::try_from(v).is_ok_and(|v| s.sizes.contains(&v)) {
+                        return self.error(&format!(
+                            "{function}: {} = {v} is not one of the declared sizes {}",
+                            s.params[0].name,
+                            s.sizes_text()
+                        ));
+                    }
+                    n = v as usize;
+                }
+                Some(_) => {}
+                None => return self.not_structural(function, s, vr),
+            }
+        }
+        for (&vr, &v) in vrs.iter().zip(values) {
+            if let Some(p) = s.param_of(vr).filter(|&p| p > 0)
+                && v != s.value(p, n)
+            {
+                return self.error(&format!(
+                    "{function}: {} = {v}, but it is {} = {} (it follows {}: set {} only)",
+                    s.params[p].name,
+                    s.formula(p),
+                    s.value(p, n),
+                    s.params[0].name,
+                    s.params[0].name
+                ));
+            }
+        }
+        if n != self.model.size() {
+            self.model = M::with_size(n).expect("a declared size");
+            self.values = Values::from_start(self.model.table());
+            self.dirty = true;
+            self.log(
+                Status::Ok,
+                "logEvents",
+                &format!(
+                    "{function}: {} = {n}: the arrays have their sizes for {} = {n}, every variable its start value",
+                    s.params[0].name, s.params[0].name
+                ),
+            );
+        }
+        Status::Ok
     }
 
     /// fmi3Get{Float64,Int32,Int64,Boolean}: the variables' elements, one after the other.
@@ -834,7 +1014,7 @@ impl<M: Model> Instance<M> {
                 k += 1;
                 continue;
             }
-            let elements = M::info().elements(first, len);
+            let elements = self.model.table().elements(first, len);
             let status = self.get(function, want, elements, |i, v| put(k + i, v));
             if status != Status::Ok {
                 return status;
@@ -869,7 +1049,7 @@ impl<M: Model> Instance<M> {
                     ));
                     break;
                 }
-                Ok((first, len)) => evrs.extend_from_slice(M::info().elements(first, len)),
+                Ok((first, len)) => evrs.extend_from_slice(self.model.table().elements(first, len)),
                 Err(s) => {
                     status = s;
                     break;
@@ -989,7 +1169,7 @@ impl<M: Model> Instance<M> {
         if !self.allowed(f, mask::SET_CONTINUOUS_STATES) {
             return Status::Error;
         }
-        if let Err(s) = self.check_len(f, "nx", x.len(), M::info().n_states()) {
+        if let Err(s) = self.check_len(f, "nx", x.len(), self.model.table().n_states()) {
             return s;
         }
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
@@ -1005,7 +1185,7 @@ impl<M: Model> Instance<M> {
         if !self.allowed(f, mask::GET_CONTINUOUS) {
             return Status::Error;
         }
-        if let Err(s) = self.check_len(f, "nx", x.len(), M::info().n_states()) {
+        if let Err(s) = self.check_len(f, "nx", x.len(), self.model.table().n_states()) {
             return s;
         }
         if let Err(s) = self.prepare_me_read(f) {
@@ -1020,7 +1200,7 @@ impl<M: Model> Instance<M> {
         if !self.allowed(f, mask::GET_CONTINUOUS) {
             return Status::Error;
         }
-        if let Err(s) = self.check_len(f, "nx", dx.len(), M::info().n_states()) {
+        if let Err(s) = self.check_len(f, "nx", dx.len(), self.model.table().n_states()) {
             return s;
         }
         if let Err(s) = self.prepare_me_read(f) {
@@ -1038,7 +1218,7 @@ impl<M: Model> Instance<M> {
         if !self.allowed(f, mask::GET_CONTINUOUS) {
             return Status::Error;
         }
-        if let Err(s) = self.check_len(f, "nx", nominals.len(), M::info().n_states()) {
+        if let Err(s) = self.check_len(f, "nx", nominals.len(), self.model.table().n_states()) {
             return s;
         }
         nominals.fill(1.0);

@@ -15,6 +15,7 @@
 //! - [`resources`]: fmi2Instantiate's fmuResourceLocation URI (POSIX, Windows drive and UNC
 //!   forms) as a path;
 //! - [`snapshot`]: fmi2Get/SetFMUstate and versioned, size-checked serialisation;
+//! - [`structural`]: FMI 3.0 structural parameters (`n`) over a model's declared sizes;
 //! - [`ffi`]: the C ABI, where every entry point checks its pointers and
 //!   catches panics, so nothing unwinds into the master;
 //! - [`conformance`]: the layer's contract checked in process for any model, run by every
@@ -36,6 +37,7 @@ pub mod instance;
 pub mod model;
 pub mod resources;
 pub mod snapshot;
+pub mod structural;
 pub mod table;
 pub mod unload;
 
@@ -48,6 +50,7 @@ pub use decl::{Check, Num, State, VarGroup};
 pub use instance::{EventInfo, Instance, LogSink, MachineState, Status, TIME_VR, Version, mask};
 pub use model::{Experiment, Interface, Model, Values};
 pub use snapshot::Snapshot;
+pub use structural::{STRUCTURAL_VR, Structure, structural_description};
 pub use table::{
     Causality, EnumDef, Initial, LOG_CATEGORIES, ModelInfo, TableBuilder, VarDef, VarType,
     Variability, continuous_states,

@@ -172,6 +172,36 @@ pub trait Model: Clone + Send + State + 'static {
     fn update_discrete(&mut self, _values: &mut Values, _t: f64) -> Result<Option<f64>, String> {
         Ok(None)
     }
+
+    // ----- FMI 3.0 structural parameters: defaults for a model of one size -------------
+
+    /// The variable table of this instance: [`Model::info`] for a model of one size. A model
+    /// with FMI 3.0 structural parameters ([`Model::structure`], [`crate::structural!`])
+    /// returns the table of the size in use; [`Model::info`] is then the FMU's identity and
+    /// FMI 3.0 layout (its value references are those of the default size).
+    fn table(&self) -> &'static ModelInfo {
+        Self::info()
+    }
+
+    /// [`Model::validate`] for the size in use (the default serves a model of one size).
+    fn check(&self, values: &Values) -> Result<(), String> {
+        Self::validate(values)
+    }
+
+    /// The FMI 3.0 structural parameters, or `None` for a model of one size.
+    fn structure() -> Option<&'static crate::structural::Structure> {
+        None
+    }
+
+    /// The size in use (the value of the structural parameter `n`); 0 for a model of one size.
+    fn size(&self) -> usize {
+        0
+    }
+
+    /// A fresh model of size `n`, if `n` is one of the declared sizes.
+    fn with_size(_n: usize) -> Option<Self> {
+        None
+    }
 }
 
 /// Which of the standard's interfaces an instance serves.
@@ -182,16 +212,16 @@ pub enum Interface {
 }
 
 /// Every declared [`Check`] of the table, then the model's own [`Model::validate`].
-pub fn validate<M: Model>(values: &Values) -> Result<(), String> {
-    validate_declared::<M>(values)?;
-    M::validate(values)
+pub fn validate<M: Model>(model: &M, values: &Values) -> Result<(), String> {
+    validate_declared(model, values)?;
+    model.check(values)
 }
 
 /// Every declared [`Check`] of the table: what a get in Initialization Mode runs before it
 /// computes outputs (the model's cross-checks, such as a strict certificate, wait for
 /// fmi2ExitInitializationMode).
-pub fn validate_declared<M: Model>(values: &Values) -> Result<(), String> {
-    for (v, x) in M::info().variables.iter().zip(&values.0) {
+pub fn validate_declared<M: Model>(model: &M, values: &Values) -> Result<(), String> {
+    for (v, x) in model.table().variables.iter().zip(&values.0) {
         if v.check != Check::None {
             v.check.check(&v.name, *x)?;
         }

@@ -92,7 +92,7 @@ impl<M: Model> Snapshot<M> {
             self.state,
             MachineState::Instantiated | MachineState::InitializationMode
         ) {
-            crate::model::validate::<M>(&self.values)?;
+            crate::model::validate(&self.model, &self.values)?;
             self.model.validate_state()?;
         }
         Ok(())
@@ -163,12 +163,6 @@ impl<M: Model> Snapshot<M> {
         let tolerance = some(r.f64()?);
         let stop_time = some(r.f64()?);
         let n = r.u32()? as usize;
-        let expected = M::info().variables.len();
-        if n != expected {
-            return Err(format!(
-                "serialised FMU state has {n} variable values, the model has {expected}"
-            ));
-        }
         let values = Values(r.f64s(n)?);
         let m = r.u32()? as usize;
         let data = r.f64s(m)?;
@@ -178,7 +172,11 @@ impl<M: Model> Snapshot<M> {
                 bytes.len() - r.pos
             ));
         }
+        // A model with structural parameters reads its size first, so the lengths below are
+        // those of the size the state was saved at.
         let mut model = M::new();
+        let mut rest = data.as_slice();
+        let loaded = model.load(&mut rest);
         let mut expected = Vec::new();
         model.save(&mut expected);
         if data.len() != expected.len() {
@@ -188,8 +186,13 @@ impl<M: Model> Snapshot<M> {
                 expected.len()
             ));
         }
-        let mut rest = data.as_slice();
-        model.load(&mut rest)?;
+        loaded?;
+        let expected = model.table().variables.len();
+        if n != expected {
+            return Err(format!(
+                "serialised FMU state has {n} variable values, the model has {expected}"
+            ));
+        }
         let mut snap = Snapshot {
             tag: model_tag::<M>(),
             state,

@@ -424,6 +424,9 @@ pub struct ModelInfo {
     /// `0, 1, ..., n - 1`: slices of it are the element value references of an FMI 3.0
     /// array (its elements are consecutive), so FMI 3.0 calls need no allocation.
     identity: Vec<u32>,
+    /// The FMI 3.0 variables in table order: a scalar's value reference, an array's first
+    /// element's.
+    heads: Vec<usize>,
 }
 
 /// What fmi2Get*/fmi2Set* check of one variable, packed: its base type and when it may be
@@ -548,7 +551,16 @@ impl ModelInfo {
             access: Vec::new(),
             states: Vec::new(),
             identity: Vec::new(),
+            heads: Vec::new(),
         };
+        info.heads = (0..info.variables.len())
+            .filter(|&vr| {
+                info.variables[vr]
+                    .array
+                    .as_ref()
+                    .is_none_or(|a| a.index == 0)
+            })
+            .collect();
         let mut states: Vec<(usize, usize)> = info
             .variables
             .iter()
@@ -664,6 +676,38 @@ impl ModelInfo {
     #[inline]
     pub(crate) fn elements(&self, first: usize, len: usize) -> &[u32] {
         &self.identity[first..first + len]
+    }
+
+    /// The FMI 3.0 variables in table order: a scalar's value reference, an array's first
+    /// element's.
+    pub fn heads(&self) -> &[usize] {
+        &self.heads
+    }
+
+    /// The position of FMI 3.0 variable `vr` (a head) among [`ModelInfo::heads`].
+    #[inline]
+    pub(crate) fn head_index(&self, vr: usize) -> Option<usize> {
+        self.heads.binary_search(&vr).ok()
+    }
+
+    /// The same variables under another identity (model name, modelIdentifier, description),
+    /// with the GUID of that content: the identity of an FMU with structural parameters,
+    /// whose FMI 3.0 layout is that of its default size.
+    pub fn renamed(
+        &self,
+        model_name: &'static str,
+        model_identifier: &'static str,
+        description: impl Into<String>,
+    ) -> ModelInfo {
+        ModelInfo::new(
+            model_name,
+            model_identifier,
+            description,
+            self.version,
+            self.variables.clone(),
+            self.enumerations.clone(),
+            self.default_experiment,
+        )
     }
 
     /// The value reference of a variable by name.

@@ -44,9 +44,10 @@ trait Release: Sync {
     unsafe fn release(&self);
 }
 
-/// The cells to free at unload. One binary holds one model (a test binary may link a few);
+/// The cells to free at unload. One binary holds one model (a test binary may link a few; a
+/// model with structural parameters has a table per size, built when that size is first used);
 /// a cell that finds no free slot is simply never freed (as before this module existed).
-static REGISTRY: Mutex<[Option<&'static dyn Release>; 8]> = Mutex::new([None; 8]);
+static REGISTRY: Mutex<[Option<&'static dyn Release>; 32]> = Mutex::new([None; 32]);
 
 /// A value built at first use and freed when the binary is unloaded (see the module doc).
 pub struct Table<T: Send + Sync + 'static> {

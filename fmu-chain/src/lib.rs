@@ -402,6 +402,50 @@ chain_fmu! {
     joints = [1, 2, 3, 4, 5, 6], springs = [1, 2, 3, 4, 5]
 }
 
+chain_fmu! {
+    /// Seven pendulums (FMI 3.0 `PendulumChain` with n = 7): `PendulumChain_n7`.
+    n7, PendulumChainN7, "PendulumChain_n7", n = 7, states = 14,
+    joints = [1, 2, 3, 4, 5, 6, 7], springs = [1, 2, 3, 4, 5, 6]
+}
+chain_fmu! {
+    /// Eight pendulums (FMI 3.0 `PendulumChain` with n = 8): `PendulumChain_n8`.
+    n8, PendulumChainN8, "PendulumChain_n8", n = 8, states = 16,
+    joints = [1, 2, 3, 4, 5, 6, 7, 8], springs = [1, 2, 3, 4, 5, 6, 7]
+}
+chain_fmu! {
+    /// Nine pendulums (FMI 3.0 `PendulumChain` with n = 9): `PendulumChain_n9`.
+    n9, PendulumChainN9, "PendulumChain_n9", n = 9, states = 18,
+    joints = [1, 2, 3, 4, 5, 6, 7, 8, 9], springs = [1, 2, 3, 4, 5, 6, 7, 8]
+}
+chain_fmu! {
+    /// Ten pendulums (FMI 3.0 `PendulumChain` with n = 10): `PendulumChain_n10`.
+    n10, PendulumChainN10, "PendulumChain_n10", n = 10, states = 20,
+    joints = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10], springs = [1, 2, 3, 4, 5, 6, 7, 8, 9]
+}
+
+fmi_export::structural! {
+    /// The FMI 3.0 `PendulumChain`: one FMU for every declared size, the number of pendulums
+    /// `n` its structural parameter (default 3: [`PendulumChainN3`]'s physics and numbers;
+    /// sizes 2..=10), the spring arrays sized by `n_s` = n − 1, which follows `n`.
+    pub enum PendulumChain = "PendulumChain";
+    params = [
+        "n": "Number of pendulums" = n + 0,
+        "n_s": "Number of springs (k_s, l_s0, l_s1, l_s2, x_s)" = n - 1,
+    ];
+    default = 3;
+    sizes = {
+        2 => N2(PendulumChainN2),
+        3 => N3(PendulumChainN3),
+        4 => N4(PendulumChainN4),
+        5 => N5(PendulumChainN5),
+        6 => N6(PendulumChainN6),
+        7 => N7(PendulumChainN7),
+        8 => N8(PendulumChainN8),
+        9 => N9(PendulumChainN9),
+        10 => N10(PendulumChainN10),
+    }
+}
+
 #[cfg(all(feature = "n2", feature = "n3"))]
 compile_error!("fmu-chain: choose one of the features n2, n3, n6 (one FMU per cdylib)");
 #[cfg(all(feature = "n2", feature = "n6"))]
@@ -425,10 +469,16 @@ pub type Exported = PendulumChainN3;
 // The C entry points only with feature `export` (scripts/build-fmus.sh turns it on, with the
 // size's feature): a crate that links several model crates would otherwise carry two
 // definitions of every fmi2 symbol.
-#[cfg(feature = "export")]
+#[cfg(all(feature = "export", not(feature = "structural")))]
 fmi_export::export_fmi2!(Exported);
-#[cfg(feature = "export")]
+#[cfg(all(feature = "export", not(feature = "structural")))]
 fmi_export::export_fmi3!(Exported);
+// Feature `structural`: the FMI 3.0 `PendulumChain` with structural n (its archive is FMI 3.0
+// only: FMI 2.0 has no structural parameters).
+#[cfg(all(feature = "export", feature = "structural"))]
+fmi_export::export_fmi3!(PendulumChain);
+#[cfg(all(feature = "structural", any(feature = "n2", feature = "n6")))]
+compile_error!("fmu-chain: feature structural exports PendulumChain (every n); drop n2 / n6");
 
 /// The equations, for documentation/index.html.
 pub const DOCUMENTATION_HTML: &str = r#"<h2>Equations</h2>

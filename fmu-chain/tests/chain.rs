@@ -18,6 +18,13 @@ fn every_size_passes_the_layers_conformance_checks() {
     fmi_export::conformance::check::<PendulumChainN4>().unwrap();
     fmi_export::conformance::check::<PendulumChainN5>().unwrap();
     fmi_export::conformance::check::<PendulumChainN6>().unwrap();
+    fmi_export::conformance::check::<fmu_chain::PendulumChainN10>().unwrap();
+    fmi_export::conformance::check::<fmu_chain::PendulumChain>().unwrap();
+}
+
+#[test]
+fn the_structural_chain_passes_the_layers_structural_checks() {
+    fmi_export::conformance::check_structural::<fmu_chain::PendulumChain>().unwrap();
 }
 
 fn vr<M: Model>(name: &str) -> u32 {

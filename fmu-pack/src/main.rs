@@ -38,6 +38,10 @@ struct ModelCrate {
     /// Cargo features of the package besides `export`, comma-separated, for a package that
     /// builds several FMUs (fmu-chain: the size); `""` for none (`-` in `fmu-pack models`).
     features: &'static str,
+    /// The FMI versions of its archives: `"2,3"`, `"2"` (fmu-chain's fixed sizes: their FMI 3.0
+    /// FMU is `PendulumChain` with structural n) or `"3"` (`PendulumChain`: FMI 2.0 has no
+    /// structural parameters). The sixth column of `fmu-pack models`.
+    fmi: &'static str,
 }
 
 /// Every FMU the project builds. To add a model, add its line here (see ARCHITECTURE.md,
@@ -49,6 +53,7 @@ const MODELS: &[ModelCrate] = &[
         id: "PendulumPlant",
         describe: "describe-plant",
         features: "",
+        fmi: "2,3",
     },
     ModelCrate {
         package: "fmu-controller",
@@ -56,6 +61,7 @@ const MODELS: &[ModelCrate] = &[
         id: "RiseController",
         describe: "describe-controller",
         features: "",
+        fmi: "2,3",
     },
     ModelCrate {
         package: "fmu-dahlquist",
@@ -63,6 +69,7 @@ const MODELS: &[ModelCrate] = &[
         id: "Dahlquist",
         describe: "describe-dahlquist",
         features: "",
+        fmi: "2,3",
     },
     ModelCrate {
         package: "fmu-chain",
@@ -70,6 +77,7 @@ const MODELS: &[ModelCrate] = &[
         id: "PendulumChain_n2",
         describe: "describe-chain",
         features: "n2",
+        fmi: "2",
     },
     ModelCrate {
         package: "fmu-chain",
@@ -77,6 +85,7 @@ const MODELS: &[ModelCrate] = &[
         id: "PendulumChain_n3",
         describe: "describe-chain",
         features: "n3",
+        fmi: "2",
     },
     ModelCrate {
         package: "fmu-chain",
@@ -84,6 +93,15 @@ const MODELS: &[ModelCrate] = &[
         id: "PendulumChain_n6",
         describe: "describe-chain",
         features: "n6",
+        fmi: "2",
+    },
+    ModelCrate {
+        package: "fmu-chain",
+        lib: "fmu_chain",
+        id: "PendulumChain",
+        describe: "describe-chain",
+        features: "structural",
+        fmi: "3",
     },
     ModelCrate {
         package: "fmu-arm",
@@ -91,6 +109,7 @@ const MODELS: &[ModelCrate] = &[
         id: "TwoLinkArm",
         describe: "describe-arm",
         features: "",
+        fmi: "2,3",
     },
 ];
 
@@ -186,7 +205,10 @@ fn main() {
                 } else {
                     m.features
                 };
-                println!("{} {} {} {} {features}", m.package, m.lib, m.id, m.describe);
+                println!(
+                    "{} {} {} {} {features} {}",
+                    m.package, m.lib, m.id, m.describe, m.fmi
+                );
             }
         }
         [_, cmd] if cmd == "platforms" => {
@@ -225,7 +247,7 @@ fn main() {
 fn run(out: &Path, staging: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut packed = Vec::new();
-    for m in MODELS {
+    for m in MODELS.iter().filter(|m| m.fmi.contains('2')) {
         let (md, fmu) = pack_fmi2(out, &staging.join(m.id))?;
         let id = md
             .co_simulation

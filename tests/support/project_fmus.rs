@@ -28,27 +28,51 @@ const SOURCES: &[&str] = &[
     "Cargo.lock",
 ];
 
-/// Every FMI 2.0 archive the build writes: one per model of fmu-pack's list (read from its
-/// source, where the list lives), and the SSP.
-pub fn archives() -> Vec<String> {
+/// The models of fmu-pack's list (read from its source, where the list lives) with the FMI
+/// versions of their archives (`"2,3"`, `"2"`, `"3"`).
+fn models() -> Vec<(String, String)> {
     let pack = fs::read_to_string(root().join("fmu-pack/src/main.rs")).unwrap_or_default();
-    let mut out: Vec<String> = pack
-        .lines()
-        .filter_map(|l| l.trim().strip_prefix("id: \""))
-        .filter_map(|l| l.strip_suffix("\","))
-        .map(|id| format!("{id}.fmu"))
-        .collect();
+    let field = |l: &str, key: &str| {
+        l.trim()
+            .strip_prefix(key)
+            .and_then(|l| l.strip_suffix("\","))
+            .map(str::to_owned)
+    };
+    let mut out = Vec::new();
+    let mut id = None;
+    for l in pack.lines() {
+        if let Some(i) = field(l, "id: \"") {
+            id = Some(i);
+        } else if let (Some(v), Some(i)) = (field(l, "fmi: \""), id.take()) {
+            out.push((i, v));
+        }
+    }
     assert!(!out.is_empty(), "no model found in fmu-pack/src/main.rs");
+    out
+}
+
+/// Every FMI 2.0 archive the build writes: one per model of fmu-pack's list with an FMI 2.0
+/// archive, and the SSP.
+pub fn archives() -> Vec<String> {
+    let mut out: Vec<String> = models()
+        .into_iter()
+        .filter(|(_, v)| v.contains('2'))
+        .map(|(id, _)| format!("{id}.fmu"))
+        .collect();
     out.push("ClosedLoop.ssp".to_owned());
     out
 }
 
-/// [`archives`] and their FMI 3.0 counterparts (`fmi3/<id>.fmu`, `fmi3/ClosedLoop.ssp`):
-/// everything the build writes, which must all be newer than the sources.
+/// [`archives`] and the FMI 3.0 ones (`fmi3/<id>.fmu` of every model with an FMI 3.0 archive,
+/// `fmi3/ClosedLoop.ssp`): everything the build writes, which must all be newer than the
+/// sources.
 pub fn all_archives() -> Vec<String> {
-    let fmi2 = archives();
-    let fmi3: Vec<String> = fmi2.iter().map(|a| format!("fmi3/{a}")).collect();
-    fmi2.into_iter().chain(fmi3).collect()
+    let fmi3 = models()
+        .into_iter()
+        .filter(|(_, v)| v.contains('3'))
+        .map(|(id, _)| format!("fmi3/{id}.fmu"))
+        .chain(["fmi3/ClosedLoop.ssp".to_owned()]);
+    archives().into_iter().chain(fmi3).collect()
 }
 
 fn sources() -> Vec<PathBuf> {
