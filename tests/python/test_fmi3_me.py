@@ -19,9 +19,11 @@ import pytest
 from conftest import FMU_DIR
 
 MODELS = ["PendulumPlant", "RiseController", "Dahlquist"]
-# Every archive fmu-pack lists: the models above and issue 19's plants.
-ALL_MODELS = MODELS + ["PendulumChain_n2", "PendulumChain_n3", "PendulumChain_n6", "TwoLinkArm"]
-ARCHIVES = [(name, 2) for name in ALL_MODELS] + [(name, 3) for name in ALL_MODELS]
+# Every archive fmu-pack lists: the models above and issue 19's plants (the chain's FMI 2.0
+# archives are one per size, its FMI 3.0 archive is PendulumChain with structural n).
+FMI2_MODELS = MODELS + ["PendulumChain_n2", "PendulumChain_n3", "PendulumChain_n6", "TwoLinkArm"]
+ALL_MODELS = MODELS + ["PendulumChain", "TwoLinkArm"]
+ARCHIVES = [(name, 2) for name in FMI2_MODELS] + [(name, 3) for name in ALL_MODELS]
 N_STATES = {
     "PendulumPlant": 6,
     "RiseController": 0,
@@ -29,6 +31,7 @@ N_STATES = {
     "PendulumChain_n2": 4,
     "PendulumChain_n3": 6,
     "PendulumChain_n6": 12,
+    "PendulumChain": 6,
     "TwoLinkArm": 4,
 }
 
@@ -58,7 +61,7 @@ def test_both_interfaces_are_declared(name, version):
     assert md.modelExchange.modelIdentifier == name == md.coSimulation.modelIdentifier
     n_states = N_STATES[name]
     states = sum(
-        1 if version == 2 else int(np.prod([int(d.start) for d in v.dimensions] or [1]))
+        1 if version == 2 else int(np.prod(v.shape or (1,)))
         for v in md.modelVariables
         if v.derivative is not None
     )

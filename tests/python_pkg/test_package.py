@@ -37,7 +37,7 @@ def test_fmu_path_names_a_real_fmu(name):
     assert f"binaries/linux64/{name}.so" in names
 
 
-@pytest.mark.parametrize("name", ["PendulumPlant", "RiseController", "Dahlquist"])
+@pytest.mark.parametrize("name", ["PendulumPlant", "RiseController", "Dahlquist", "PendulumChain"])
 def test_fmu_path_gives_the_fmi3_archive(name):
     path = pathlib.Path(rise_fmu.fmu_path(name, fmi_version=3))
     assert path.name == f"{name}.fmu" and path.parent.name == "fmi3"
