@@ -630,3 +630,52 @@ fn optional_functions_follow_the_capability_flags() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The FMI 3.0 PendulumChain with structural n: rise-cosim runs it with the default n = 3,
+/// the arrays sized by n's start value, and gives PendulumChain_n3's CSV byte for byte;
+/// setting n to another value is refused naming the structural parameter (the flat view's
+/// arrays are sized when the FMU is opened), while its start value is accepted.
+#[test]
+fn the_structural_chain_runs_with_its_default_n_and_refuses_another() {
+    let dir = scratch("structural");
+    let args = ["--stop-time", "0.5"];
+    let fmi2 = simulate(
+        &project_fmus::fmu_path("PendulumChain_n3"),
+        &dir.join("n3.csv"),
+        &args,
+    );
+    let structural = project_fmus::fmu3_path("PendulumChain");
+    let fmi3 = simulate(&structural, &dir.join("s.csv"), &args);
+    assert_same_bytes(
+        &fmi2,
+        &fmi3,
+        "PendulumChain (default n) against PendulumChain_n3",
+    );
+    let same = simulate(
+        &structural,
+        &dir.join("s3.csv"),
+        &["--stop-time", "0.5", "--set", "PendulumChain.n=3"],
+    );
+    assert_same_bytes(&fmi2, &same, "PendulumChain with n = 3 set");
+    let out = dir.join("s6.csv");
+    let o = cli::rise_cosim(
+        &[
+            "simulate".to_owned(),
+            structural.display().to_string(),
+            "--set".to_owned(),
+            "PendulumChain.n=6".to_owned(),
+            "-o".to_owned(),
+            out.display().to_string(),
+        ],
+        &dir,
+    );
+    assert_ne!(cli::code(&o), 0);
+    let e = cli::stderr(&o);
+    assert!(
+        e.contains("`n` = 6 refused")
+            && e.contains("structural parameter")
+            && e.contains("stays 3"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -506,6 +506,17 @@ pub enum FmiErrorKind {
         /// The type it does not fit.
         ty: &'static str,
     },
+    /// A new value for an FMI 3.0 structural parameter that sizes arrays: the FMI 3.0 binding
+    /// ([`crate::flat`]) sizes every array from the model description's start values when the
+    /// FMU is opened, so only that value can be set.
+    StructuralParameter {
+        /// The structural parameter.
+        variable: String,
+        /// The value asked for.
+        value: i64,
+        /// Its start value, which the arrays are sized by.
+        start: i64,
+    },
 }
 
 /// A failed FMI call: which instance, which function, and why.
@@ -603,6 +614,17 @@ impl fmt::Display for FmiError {
                 f,
                 "{function} on instance `{instance}`: the value {value} of `{variable}` does not \
                  fit {ty}"
+            ),
+            FmiErrorKind::StructuralParameter {
+                variable,
+                value,
+                start,
+            } => write!(
+                f,
+                "{function} on instance `{instance}`: `{variable}` = {value} refused: `{variable}` \
+                 is a structural parameter that sizes arrays, and this importer sizes them from \
+                 the model description's start values when it opens the FMU; `{variable}` stays \
+                 {start}"
             ),
             FmiErrorKind::NotProvided { flag } => write!(
                 f,

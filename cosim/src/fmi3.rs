@@ -1264,6 +1264,43 @@ impl Instance {
         }
     }
 
+    /// A structural parameter may be set to its start value only: the arrays of the flat
+    /// view are sized by the start values ([`crate::flat`]).
+    fn structural_unchanged(
+        &self,
+        function: &'static str,
+        vrs: &[u32],
+        values: &[i32],
+    ) -> Result<(), FmiError> {
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let Some(e) = self.flat.element(vr) else {
+                continue;
+            };
+            let Some(v) = self.flat.fmi3.variable_by_vr(e.value_reference) else {
+                continue;
+            };
+            if v.causality != md3::Causality::StructuralParameter {
+                continue;
+            }
+            let start = v
+                .kind
+                .integer_start()
+                .and_then(|s| s.first().copied())
+                .and_then(|s| i64::try_from(s).ok());
+            if start != Some(i64::from(value)) {
+                return Err(self.error(
+                    function,
+                    FmiErrorKind::StructuralParameter {
+                        variable: v.name.clone(),
+                        value: i64::from(value),
+                        start: start.unwrap_or_default(),
+                    },
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn out_of_range(
         &self,
         function: &'static str,
@@ -1547,6 +1584,7 @@ impl Instance {
         const F: &str = "fmi3SetInt32";
         self.ready(F)?;
         self.same_len(F, vrs.len(), values.len())?;
+        self.structural_unchanged(F, vrs, values)?;
         let g = self.groups(F, Family::Integer, vrs)?;
         let flat = Arc::clone(&self.flat);
         let start = |vr: u32, n: usize| -> Option<Vec<i64>> {

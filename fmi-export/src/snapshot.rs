@@ -163,6 +163,16 @@ impl<M: Model> Snapshot<M> {
         let tolerance = some(r.f64()?);
         let stop_time = some(r.f64()?);
         let n = r.u32()? as usize;
+        // A model of one size knows its count now; one with structural parameters once it has
+        // read its size from the model state (below).
+        let fixed = M::structure().is_none().then(|| M::info().variables.len());
+        if let Some(expected) = fixed
+            && n != expected
+        {
+            return Err(format!(
+                "serialised FMU state has {n} variable values, the model has {expected}"
+            ));
+        }
         let values = Values(r.f64s(n)?);
         let m = r.u32()? as usize;
         let data = r.f64s(m)?;
