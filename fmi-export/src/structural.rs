@@ -212,6 +212,7 @@ pub fn structural_description<M: Model>() -> fmi3::ModelDescription {
 /// fmi_export::structural! {
 ///     /// The chain for any declared n.
 ///     pub enum PendulumChain = "PendulumChain";
+///     description = "n inverted pendulums in a row";
 ///     params = ["n": "Number of pendulums" = n + 0, "n_s": "Number of springs" = n - 1];
 ///     default = 3;
 ///     sizes = { 2 => N2(PendulumChainN2), 3 => N3(PendulumChainN3) }
@@ -222,6 +223,7 @@ macro_rules! structural {
     (
         $(#[$doc:meta])*
         pub enum $name:ident = $id:literal;
+        description = $description:expr;
         params = [$($pname:literal : $pdesc:literal = n $op:tt $off:literal),+ $(,)?];
         default = $default:literal;
         sizes = { $($n:literal => $variant:ident($ty:ty)),+ $(,)? }
@@ -267,7 +269,7 @@ macro_rules! structural {
                     let d = <Self as $crate::Model>::new();
                     let t = $crate::Model::table(&d);
                     let s = <Self as $crate::Model>::structure().expect("structural");
-                    t.renamed($id, $id, format!("{}{}", t.description, s.describe()))
+                    t.renamed($id, $id, format!("{}{}", $description, s.describe()))
                 })
             }
             fn new() -> Self {

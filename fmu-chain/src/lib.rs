@@ -7,10 +7,12 @@
 //! continuous states) is one [`ContinuousModel`] for every `N` whose variables are declared
 //! ([`Declared`]); each size's declarations are one line of [`chain_fmu!`] below, from the
 //! same declaration of every variable, with `PendulumChain_n<N>` as the modelIdentifier.
-//! Declared here: `N` = 2..=6 ([`PendulumChainN2`] .. [`PendulumChainN6`]; another size is
+//! Declared here: `N` = 2..=10 ([`PendulumChainN2`] .. [`PendulumChainN10`]; another size is
 //! one more line). The FMI 2.0 archives are [`PendulumChainN2`], [`PendulumChainN3`] and
 //! [`PendulumChainN6`] (`PendulumChain_n2.fmu`, `_n3`, `_n6`), one cdylib each: the export macro takes one model
 //! per cdylib, so the cargo feature `n2`, `n3` (the default) or `n6` picks [`Exported`].
+//! The FMI 3.0 archive is [`PendulumChain`] (`fmi3/PendulumChain.fmu`, feature `structural`):
+//! every declared size in one FMU, `n` its structural parameter (default 3).
 //!
 //! Variables of a chain of `N` (names as in modelDescription.xml; `i = 1..N`, `j = 1..N−1`):
 //! inputs `u[i]`, `d_ext[i]`; outputs `q[i]`, `qdot[i]`, `d[i]` (no direct feedthrough
@@ -428,6 +430,11 @@ fmi_export::structural! {
     /// `n` its structural parameter (default 3: [`PendulumChainN3`]'s physics and numbers;
     /// sizes 2..=10), the spring arrays sized by `n_s` = n − 1, which follows `n`.
     pub enum PendulumChain = "PendulumChain";
+    description = "n inverted pendulums in a row, neighbours coupled by springs: J_i qddot_i + \
+        D_i qdot_i + g_i(q) = u_i + d_i, g = dU/dq (the RISE paper's plant class; n = 3 with the \
+        defaults is Table I's PendulumPlant). Inputs u and d_ext are held over each \
+        communication step; the sinusoidal disturbance is evaluated in continuous time and the \
+        ODE is integrated with an adaptive Dormand-Prince 5(4) method to the communication point.";
     params = [
         "n": "Number of pendulums" = n + 0,
         "n_s": "Number of springs (k_s, l_s0, l_s1, l_s2, x_s)" = n - 1,
