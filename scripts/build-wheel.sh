@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds the Python wheel target/wheels/rise_fmu-*.whl (design contract §8): the FMUs first
 # (scripts/build-fmus.sh), then the extension module rise_fmu._native (python/, pyo3, abi3
-# for CPython >= 3.9) with maturin, carrying PendulumPlant.fmu, RiseController.fmu,
-# Dahlquist.fmu, ClosedLoop.ssp, their FMI 3.0 archives (fmi3/), the type stubs and py.typed.
+# for CPython >= 3.9) with maturin, carrying every archive build-fmus.sh writes (PendulumPlant,
+# RiseController, Dahlquist, the chains and the arm), ClosedLoop.ssp, the FMI 3.0 archives
+# (fmi3/, where the chain is PendulumChain.fmu with structural n), the type stubs and py.typed.
 #
 #   scripts/build-wheel.sh        # then: pip install target/wheels/rise_fmu-*.whl
 #

@@ -76,7 +76,9 @@ def fmu_path(name: str, fmi_version: int = 2) -> str:
     """The path of a bundled FMU archive, ``<name>.fmu``.
 
     ``name`` is a modelIdentifier: ``"PendulumPlant"`` or ``"RiseController"`` (and the
-    example model ``"Dahlquist"``). ``fmi_version`` 2 (default) gives the FMI 2.0 archive
+    example model ``"Dahlquist"``, the chains ``"PendulumChain_n2"``, ``_n3``, ``_n6`` in FMI 2
+    and ``"PendulumChain"`` with structural parameter ``n`` in FMI 3, ``"TwoLinkArm"``).
+    ``fmi_version`` 2 (default) gives the FMI 2.0 archive
     (linux64 and win64 binaries), 3 the FMI 3.0 one (x86_64-linux, x86_64-windows,
     aarch64-linux); each declares Model Exchange and Co-Simulation, so fmpy and other FMI
     tools open it directly in either interface, e.g.
