@@ -692,17 +692,33 @@ pub fn check_structural<M: Model>() -> Result<(), String> {
             }
         }
         let log = Log::default();
-        let me = new(&log, Interface::ModelExchange);
-        let mut me = me;
+        let mut me = new(&log, Interface::ModelExchange);
         expect(
             "ME: n",
             me.set_structural(f, &[n_vr], &[n as u64]),
             Status::Ok,
         )?;
-        if me.n_states() != me.model.table().n_states()
-            || me.model.table().heads().len() != M::info().heads().len()
-        {
-            return Err(format!("n = {n}: the table of the size is not in use"));
+        expect(
+            "ME: setup",
+            me.setup_experiment(None, 0.0, None),
+            Status::Ok,
+        )?;
+        expect("ME: init", me.enter_initialization_mode(), Status::Ok)?;
+        expect("ME: exit init", me.exit_initialization_mode(), Status::Ok)?;
+        let mut x = vec![0.0; me.n_states()];
+        expect(
+            &format!("ME: fmi3GetContinuousStates at n = {n}"),
+            me.get_continuous_states(&mut x),
+            Status::Ok,
+        )?;
+        let default_nx = M::info().n_states();
+        if default_nx != x.len() {
+            let mut y = vec![0.0; default_nx];
+            expect(
+                &format!("ME: the default size's nx at n = {n}"),
+                me.get_continuous_states(&mut y),
+                Status::Error,
+            )?;
         }
     }
     // Refusals.

@@ -25,6 +25,19 @@ fn every_size_passes_the_layers_conformance_checks() {
 #[test]
 fn the_structural_chain_passes_the_layers_structural_checks() {
     fmi_export::conformance::check_structural::<fmu_chain::PendulumChain>().unwrap();
+    // Model Exchange: 2n continuous states at every size.
+    for n in 2..=10u64 {
+        let mut i = fmi_export::Instance::<fmu_chain::PendulumChain>::with_interface(
+            "me",
+            Box::new(Log::default()),
+            false,
+            fmi_export::Interface::ModelExchange,
+            fmi_export::Version::Fmi3,
+        );
+        let vr = fmi_export::STRUCTURAL_VR;
+        assert_eq!(i.set_structural("fmi3SetUInt64", &[vr], &[n]), Status::Ok);
+        assert_eq!(i.n_states() as u64, 2 * n);
+    }
 }
 
 fn vr<M: Model>(name: &str) -> u32 {
