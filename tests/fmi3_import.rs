@@ -639,11 +639,15 @@ fn optional_functions_follow_the_capability_flags() {
 fn the_structural_chain_runs_with_its_default_n_and_refuses_another() {
     let dir = scratch("structural");
     let args = ["--stop-time", "0.5"];
-    let fmi2 = simulate(
+    // The same columns under the instance's name (the modelIdentifier).
+    let fmi2 = String::from_utf8(simulate(
         &project_fmus::fmu_path("PendulumChain_n3"),
         &dir.join("n3.csv"),
         &args,
-    );
+    ))
+    .expect("UTF-8")
+    .replace("PendulumChain_n3.", "PendulumChain.")
+    .into_bytes();
     let structural = project_fmus::fmu3_path("PendulumChain");
     let fmi3 = simulate(&structural, &dir.join("s.csv"), &args);
     assert_same_bytes(
@@ -669,8 +673,8 @@ fn the_structural_chain_runs_with_its_default_n_and_refuses_another() {
         ],
         &dir,
     );
-    assert_ne!(cli::code(&o), 0);
     let e = cli::stderr(&o);
+    assert_eq!(cli::code(&o), 3, "{e}");
     assert!(
         e.contains("`n` = 6 refused")
             && e.contains("structural parameter")

@@ -43,7 +43,9 @@ fn models() -> Vec<(String, String)> {
     for l in pack.lines() {
         if let Some(i) = field(l, "id: \"") {
             id = Some(i);
-        } else if let (Some(v), Some(i)) = (field(l, "fmi: \""), id.take()) {
+        } else if let Some(v) = field(l, "fmi: \"")
+            && let Some(i) = id.take()
+        {
             out.push((i, v));
         }
     }
@@ -96,13 +98,19 @@ pub fn fmu_dir() -> PathBuf {
     root().join("target/fmu")
 }
 
-/// The archive of `model_identifier`, built first if needed. Panics with the build's output
+/// Every archive, built first if one is missing or stale. Panics with the build's output
 /// when the build fails.
-pub fn fmu_path(model_identifier: &str) -> PathBuf {
+fn built() {
     static BUILT: OnceLock<Result<(), String>> = OnceLock::new();
     if let Err(message) = BUILT.get_or_init(ensure_built) {
         panic!("{message}");
     }
+}
+
+/// The archive of `model_identifier`, built first if needed. Panics with the build's output
+/// when the build fails.
+pub fn fmu_path(model_identifier: &str) -> PathBuf {
+    built();
     let path = fmu_dir().join(format!("{model_identifier}.fmu"));
     assert!(path.is_file(), "{} was not built", path.display());
     path
@@ -110,7 +118,7 @@ pub fn fmu_path(model_identifier: &str) -> PathBuf {
 
 /// The FMI 3.0 archive `target/fmu/fmi3/<model_identifier>.fmu`, built first if needed.
 pub fn fmu3_path(model_identifier: &str) -> PathBuf {
-    fmu_path(model_identifier);
+    built();
     let path = fmu_dir().join(format!("fmi3/{model_identifier}.fmu"));
     assert!(path.is_file(), "{} was not built", path.display());
     path
