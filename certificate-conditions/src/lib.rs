@@ -31,11 +31,11 @@ pub use signals::{Reference, SignalNorms, Sinusoids};
 
 /// The plant's constants of Properties 1 and 2 that the conditions need.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PlantConstants {
+pub struct PlantConstants<const N: usize = 3> {
     /// `J_i`: `M = diag J` (Property 1), kg m².
-    pub inertia: [f64; 3],
+    pub inertia: [f64; N],
     /// `D_i`: `D = diag D_i`, N m s/rad.
-    pub friction: [f64; 3],
+    pub friction: [f64; N],
     /// `k_g1` of (7), N m/rad.
     pub k_g1: f64,
     /// `k_g2` of (8), N m/rad².
@@ -45,23 +45,23 @@ pub struct PlantConstants {
 /// What the controller FMU's `cert_*` parameters hold: the plant's constants and the
 /// disturbance's derivative bounds, everything of the plant that Proposition 1 needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CertConstants {
-    pub plant: PlantConstants,
+pub struct CertConstants<const N: usize = 3> {
+    pub plant: PlantConstants<N>,
     /// `‖ḋ‖_1M`, N m/s.
     pub d_dot_1m: f64,
     /// `‖d̈‖_1M`, N m/s².
     pub d_ddot_1m: f64,
 }
 
-impl CertConstants {
+impl<const N: usize> CertConstants<N> {
     /// The controller's variables and their values, in its table's order (`cert_M[1]`, …,
     /// `cert_dist_d2`): what `rise-cosim gains` prints as `--set controller.NAME=VALUE`.
     /// The controller's tests check that these are its declared parameters.
     pub fn settings(&self) -> Vec<(String, f64)> {
         let p = &self.plant;
-        let mut out = Vec::with_capacity(10);
+        let mut out = Vec::with_capacity(2 * N + 4);
         for (name, x) in [("cert_M", &p.inertia), ("cert_D", &p.friction)] {
-            out.extend((0..3).map(|i| (format!("{name}[{}]", i + 1), x[i])));
+            out.extend((0..N).map(|i| (format!("{name}[{}]", i + 1), x[i])));
         }
         out.extend([
             ("cert_k_g1".to_string(), p.k_g1),
@@ -73,35 +73,36 @@ impl CertConstants {
     }
 }
 
-/// The diagonal gains and `α` of Proposition 1 (per joint).
+/// The diagonal gains and `α` of Proposition 1 (per joint, `N` joints).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Gains {
+pub struct Gains<const N: usize = 3> {
     pub alpha: f64,
-    pub k1: [f64; 3],
-    pub k2: [f64; 3],
-    pub k3: [f64; 3],
-    pub k_i: [f64; 3],
-    pub k_rho: [f64; 3],
+    pub k1: [f64; N],
+    pub k2: [f64; N],
+    pub k3: [f64; N],
+    pub k_i: [f64; N],
+    pub k_rho: [f64; N],
 }
 
-impl Default for Gains {
-    /// Section IV's gains with `K_ρ = 120` (Fig. 4), as the controller FMU's defaults.
+impl<const N: usize> Default for Gains<N> {
+    /// Section IV's gains with `K_ρ = 120` (Fig. 4), the same for every joint, as the
+    /// controller FMU's defaults (for any number of joints).
     fn default() -> Self {
         Gains {
             alpha: 10.0,
-            k1: [10.0; 3],
-            k2: [10.0; 3],
-            k3: [25.0; 3],
-            k_i: [30.0; 3],
-            k_rho: [120.0; 3],
+            k1: [10.0; N],
+            k2: [10.0; N],
+            k3: [25.0; N],
+            k_i: [30.0; N],
+            k_rho: [120.0; N],
         }
     }
 }
 
-fn min3(x: &[f64; 3]) -> f64 {
+fn min_of(x: &[f64]) -> f64 {
     x.iter().copied().fold(f64::INFINITY, f64::min)
 }
-fn max3(x: &[f64; 3]) -> f64 {
+fn max_of(x: &[f64]) -> f64 {
     x.iter().copied().fold(f64::NEG_INFINITY, f64::max)
 }
 
@@ -110,9 +111,9 @@ fn max3(x: &[f64; 3]) -> f64 {
 /// `M = diag(inertia)` and `D = diag(friction)`: the conditions use the diagonals themselves
 /// (`λm{K̄1}`, `λm{K̄2}` of (22), (23) per joint) and their extremes, the `λ{M}`, `λ{D}`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Scalars {
-    pub inertia: [f64; 3],
-    pub friction: [f64; 3],
+pub struct Scalars<const N: usize = 3> {
+    pub inertia: [f64; N],
+    pub friction: [f64; N],
     pub lambda_min_m: f64,
     pub lambda_max_m: f64,
     pub lambda_min_d: f64,
@@ -122,16 +123,16 @@ pub struct Scalars {
     pub norms: SignalNorms,
 }
 
-impl Scalars {
+impl<const N: usize> Scalars<N> {
     /// `λ{M}`, `λ{D}` are the extreme diagonal entries (both matrices are diagonal).
-    pub fn new(plant: &PlantConstants, norms: SignalNorms) -> Self {
+    pub fn new(plant: &PlantConstants<N>, norms: SignalNorms) -> Self {
         Scalars {
             inertia: plant.inertia,
             friction: plant.friction,
-            lambda_min_m: min3(&plant.inertia),
-            lambda_max_m: max3(&plant.inertia),
-            lambda_min_d: min3(&plant.friction),
-            lambda_max_d: max3(&plant.friction),
+            lambda_min_m: min_of(&plant.inertia),
+            lambda_max_m: max_of(&plant.inertia),
+            lambda_min_d: min_of(&plant.friction),
+            lambda_max_d: max_of(&plant.friction),
             k_g1: plant.k_g1,
             k_g2: plant.k_g2,
             norms,
@@ -142,18 +143,20 @@ impl Scalars {
     /// all `‖·‖_1M`.
     pub fn fdot_bound(&self) -> f64 {
         let n = &self.norms;
+        let sqrt_n = (N as f64).sqrt();
         self.lambda_max_m * n.qd_1m[3]
             + self.lambda_max_d * n.qd_1m[2]
-            + 3f64.sqrt() * self.k_g1 * n.qd_1m[1]
+            + sqrt_n * self.k_g1 * n.qd_1m[1]
             + n.d_dot_1m
     }
 
     /// (49), corrected: `λ_M{M}‖q_d⁽⁴⁾‖ + λ_M{D}‖q⃛_d‖ + √n k_g1‖q̈_d‖ + k_g2‖q̇_d‖² + ‖d̈‖`.
     pub fn fddot_bound(&self) -> f64 {
         let n = &self.norms;
+        let sqrt_n = (N as f64).sqrt();
         self.lambda_max_m * n.qd_1m[4]
             + self.lambda_max_d * n.qd_1m[3]
-            + 3f64.sqrt() * self.k_g1 * n.qd_1m[2]
+            + sqrt_n * self.k_g1 * n.qd_1m[2]
             + self.k_g2 * n.qd_1m[1] * n.qd_1m[1]
             + n.d_ddot_1m
     }
@@ -161,18 +164,20 @@ impl Scalars {
     /// (48) exactly as printed (with `‖q̈_d‖` in the inertia term), for the report.
     pub fn fdot_bound_as_printed(&self) -> f64 {
         let n = &self.norms;
+        let sqrt_n = (N as f64).sqrt();
         self.lambda_max_m * n.qd_1m[2]
             + self.lambda_max_d * n.qd_1m[2]
-            + 3f64.sqrt() * self.k_g1 * n.qd_1m[1]
+            + sqrt_n * self.k_g1 * n.qd_1m[1]
             + n.d_dot_1m
     }
 
     /// (49) exactly as printed (with `‖q̈_d‖` in the friction term), for the report.
     pub fn fddot_bound_as_printed(&self) -> f64 {
         let n = &self.norms;
+        let sqrt_n = (N as f64).sqrt();
         self.lambda_max_m * n.qd_1m[4]
             + self.lambda_max_d * n.qd_1m[2]
-            + 3f64.sqrt() * self.k_g1 * n.qd_1m[2]
+            + sqrt_n * self.k_g1 * n.qd_1m[2]
             + self.k_g2 * n.qd_1m[1] * n.qd_1m[1]
             + n.d_ddot_1m
     }
@@ -270,17 +275,17 @@ fn eigenvalues(m: [[f64; 3]; 3]) -> [f64; 3] {
 /// `λ_m{K̄2} = min_i (K2_i − α D_i + α² J_i)` are computed exactly from (22), (23); (50) and
 /// (51) are the paper's bounds of the same quantities through `λ{M}`, `λ{D}`, checked as
 /// printed (they imply (41), (46)).
-pub fn evaluate(gains: &Gains, s: &Scalars) -> Evaluation {
+pub fn evaluate<const N: usize>(gains: &Gains<N>, s: &Scalars<N>) -> Evaluation {
     let a = gains.alpha;
     let (j, dv) = (&s.inertia, &s.friction);
-    let k1b = (0..3)
+    let k1b = (0..N)
         .map(|i| gains.k1[i] + dv[i] - a * j[i])
         .fold(f64::INFINITY, f64::min);
-    let k2b = (0..3)
+    let k2b = (0..N)
         .map(|i| gains.k2[i] - a * dv[i] + a * a * j[i])
         .fold(f64::INFINITY, f64::min);
-    let (ki_m, k3_m, k3_mx) = (min3(&gains.k_i), min3(&gains.k3), max3(&gains.k3));
-    let (krho_m, k1_m, k2_m) = (min3(&gains.k_rho), min3(&gains.k1), min3(&gains.k2));
+    let (ki_m, k3_m, k3_mx) = (min_of(&gains.k_i), min_of(&gains.k3), max_of(&gains.k3));
+    let (krho_m, k1_m, k2_m) = (min_of(&gains.k_rho), min_of(&gains.k1), min_of(&gains.k2));
     let (fd, fdd) = (s.fdot_bound(), s.fddot_bound());
     let kbar = s.k_g2_bar(a);
     let q11 = 2.0 * a * (ki_m - s.k_g1);
@@ -361,5 +366,77 @@ pub fn evaluate(gains: &Gains, s: &Scalars) -> Evaluation {
         k_rho_min: s.k_rho_min(a),
         fdot_bound: fd,
         fddot_bound: fdd,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn norms() -> SignalNorms {
+        SignalNorms {
+            qd_dot_m: 1.5,
+            qd_1m: [1.0, 2.0, 3.0, 4.0, 5.0],
+            d_dot_1m: 6.0,
+            d_ddot_1m: 7.0,
+        }
+    }
+
+    #[test]
+    fn the_bounds_carry_sqrt_n_and_the_extremes_of_n_joints() {
+        let plant = PlantConstants {
+            inertia: [0.1, 0.3, 0.2, 0.1, 0.1, 0.1],
+            friction: [0.01, 0.0, 0.02, 0.01, 0.01, 0.01],
+            k_g1: 8.0,
+            k_g2: 9.0,
+        };
+        let s = Scalars::new(&plant, norms());
+        assert_eq!((s.lambda_min_m, s.lambda_max_m), (0.1, 0.3));
+        assert_eq!((s.lambda_min_d, s.lambda_max_d), (0.0, 0.02));
+        // (48): λM{M}‖q⃛_d‖ + λM{D}‖q̈_d‖ + √6 k_g1‖q̇_d‖ + ‖ḋ‖.
+        let want = 0.3 * 4.0 + 0.02 * 3.0 + 6f64.sqrt() * 8.0 * 2.0 + 6.0;
+        assert_eq!(s.fdot_bound(), want);
+        // The settings name every joint.
+        let c = CertConstants {
+            plant,
+            d_dot_1m: 1.0,
+            d_ddot_1m: 2.0,
+        };
+        let names: Vec<String> = c.settings().into_iter().map(|(n, _)| n).collect();
+        assert_eq!(names.len(), 16);
+        assert_eq!(names[5], "cert_M[6]");
+        assert_eq!(names[11], "cert_D[6]");
+    }
+
+    #[test]
+    fn the_weakest_joint_decides_for_two_joints() {
+        let plant = PlantConstants {
+            inertia: [0.1, 0.1],
+            friction: [0.0, 0.0],
+            k_g1: 5.0,
+            k_g2: 1.0,
+        };
+        let s = Scalars::new(&plant, norms());
+        let strong = Gains::<2> {
+            k_i: [100.0; 2],
+            ..Gains::default()
+        };
+        assert!(
+            evaluate(&strong, &s)
+                .conditions
+                .iter()
+                .any(|c| c.id == "45" && c.holds)
+        );
+        // One joint's K_I below k_g1 violates (45).
+        let weak = Gains {
+            k_i: [100.0, 4.0],
+            ..strong
+        };
+        let c45 = evaluate(&weak, &s)
+            .conditions
+            .into_iter()
+            .find(|c| c.id == "45")
+            .unwrap();
+        assert!(!c45.holds && c45.lhs == 4.0, "{c45:?}");
     }
 }

@@ -17,26 +17,46 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-/// `x_i(t) = amp_i sin(omega_i t + phase_i)` per joint.
+/// `x_i(t) = amp_i sin(omega_i t + phase_i)` per joint (`N` joints).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sinusoids {
-    pub amp: [f64; 3],
-    pub omega: [f64; 3],
-    pub phase: [f64; 3],
+pub struct Sinusoids<const N: usize = 3> {
+    pub amp: [f64; N],
+    pub omega: [f64; N],
+    pub phase: [f64; N],
 }
 
 impl Sinusoids {
     /// The paper's reference of Section IV: `sin t`, `0.5 sin 2t`, `0.3 sin 3t`.
     pub fn paper_reference() -> Self {
+        Sinusoids::paper_reference_cycled()
+    }
+}
+
+impl<const N: usize> Sinusoids<N> {
+    /// The paper's reference for `N` joints: joint `i` takes the paper's joint
+    /// `((i − 1) mod 3) + 1` (`sin t`, `0.5 sin 2t`, `0.3 sin 3t`, `sin t`, …); for `N = 3` it
+    /// is [`Sinusoids::paper_reference`].
+    pub fn paper_reference_cycled() -> Self {
+        const AMP: [f64; 3] = [1.0, 0.5, 0.3];
+        const OMEGA: [f64; 3] = [1.0, 2.0, 3.0];
         Sinusoids {
-            amp: [1.0, 0.5, 0.3],
-            omega: [1.0, 2.0, 3.0],
-            phase: [0.0; 3],
+            amp: std::array::from_fn(|i| AMP[i % 3]),
+            omega: std::array::from_fn(|i| OMEGA[i % 3]),
+            phase: [0.0; N],
+        }
+    }
+
+    /// All amplitudes and frequencies zero: `x = 0`.
+    pub fn zero() -> Self {
+        Sinusoids {
+            amp: [0.0; N],
+            omega: [0.0; N],
+            phase: [0.0; N],
         }
     }
 
     /// `d^k x/dt^k (t) = a ω^k sin(ω t + φ + kπ/2)`.
-    pub fn derivative(&self, order: u32, t: f64) -> [f64; 3] {
+    pub fn derivative(&self, order: u32, t: f64) -> [f64; N] {
         std::array::from_fn(|i| {
             self.amp[i]
                 * self.omega[i].powi(order as i32)
@@ -45,7 +65,7 @@ impl Sinusoids {
     }
 
     /// The sinusoid that `derivative(order, ·)` is.
-    fn derived(&self, order: u32) -> Sinusoids {
+    fn derived(&self, order: u32) -> Sinusoids<N> {
         Sinusoids {
             amp: std::array::from_fn(|i| self.amp[i] * self.omega[i].powi(order as i32)),
             omega: self.omega,
@@ -76,7 +96,7 @@ impl Sinusoids {
 
     /// Frequencies of the components that move.
     pub fn active(&self) -> Vec<f64> {
-        (0..3)
+        (0..N)
             .filter(|&i| self.amp[i] != 0.0 && self.omega[i] != 0.0)
             .map(|i| self.omega[i].abs())
             .collect()
@@ -196,22 +216,18 @@ fn golden(f: &impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> (f64, f64) {
     if fc > fd { (c, fc) } else { (d, fd) }
 }
 
-/// The reference: `q_d = 0` (stabilisation) or sinusoids (tracking).
+/// The reference: `q_d = 0` (stabilisation) or sinusoids (tracking), for `N` joints.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Reference {
+pub enum Reference<const N: usize = 3> {
     Zero,
-    Sinusoid(Sinusoids),
+    Sinusoid(Sinusoids<N>),
 }
 
-impl Reference {
+impl<const N: usize> Reference<N> {
     /// The reference as sinusoids (all amplitudes zero for [`Reference::Zero`]).
-    pub fn sinusoids(&self) -> Sinusoids {
+    pub fn sinusoids(&self) -> Sinusoids<N> {
         match self {
-            Reference::Zero => Sinusoids {
-                amp: [0.0; 3],
-                omega: [0.0; 3],
-                phase: [0.0; 3],
-            },
+            Reference::Zero => Sinusoids::zero(),
             Reference::Sinusoid(s) => *s,
         }
     }
@@ -242,7 +258,7 @@ pub struct SignalNorms {
 
 impl SignalNorms {
     /// The norms of the reference and of a sinusoidal disturbance `d_i = amp_i sin(ω_i t + φ_i)`.
-    pub fn new(reference: &Reference, disturbance: &Sinusoids) -> Self {
+    pub fn new<const N: usize>(reference: &Reference<N>, disturbance: &Sinusoids<N>) -> Self {
         Self::with_disturbance_bounds(
             reference,
             disturbance.one_norm_max(1),
@@ -252,7 +268,11 @@ impl SignalNorms {
 
     /// The reference's norms, with the disturbance given by its bounds `‖ḋ‖_1M`, `‖d̈‖_1M`
     /// (the controller FMU's `cert_dist_d1`, `cert_dist_d2`).
-    pub fn with_disturbance_bounds(reference: &Reference, d_dot_1m: f64, d_ddot_1m: f64) -> Self {
+    pub fn with_disturbance_bounds<const N: usize>(
+        reference: &Reference<N>,
+        d_dot_1m: f64,
+        d_ddot_1m: f64,
+    ) -> Self {
         let r = reference.sinusoids();
         SignalNorms {
             qd_dot_m: r.euclid_max(1),

@@ -9,16 +9,26 @@
 //! The file holds each number as Rust's shortest round-trip decimal (`{:?}`), so it parses back
 //! to the same bits; `fmu-controller/tests/cert_defaults.rs` compares it with
 //! [`rust_source`] of a fresh computation, character for character.
+//!
+//! The controllers of other sizes (n = 2, 6: `RiseController_n2`, `RiseController_n6`) take
+//! the constants of `PendulumChain_n<N>` with its defaults (Table I's pendulums, disturbances
+//! and the paper's reference cycled over the joints: [`chain_controller_defaults`]), written
+//! by `cert-defaults --chains` into `fmu-controller/src/cert_defaults_n.rs`
+//! ([`chains_rust_source`]).
 
-use crate::{CertConstants, Certificate, Problem, Reference, SignalNorms, Sinusoids};
+use crate::{
+    CertConstants, Certificate, ClassBounds, GridOptions, PlantConstants, Problem, Reference,
+    SignalNorms, Sinusoids,
+};
+use std::f64::consts::PI;
 
-/// What the controller's generated defaults hold.
+/// What the controller's generated defaults hold (for the controller of `N` joints).
 #[derive(Clone, Debug, PartialEq)]
-pub struct ControllerDefaults {
+pub struct ControllerDefaults<const N: usize = 3> {
     /// The `cert_*` parameters' start values.
-    pub cert: CertConstants,
+    pub cert: CertConstants<N>,
     /// The reference whose norms are precomputed (the paper's, the controller's default).
-    pub reference: Sinusoids,
+    pub reference: Sinusoids<N>,
     /// Its norms (`qd_dot_m`, `qd_1m`; the disturbance's bounds are those of `cert`).
     pub reference_norms: SignalNorms,
 }
@@ -36,6 +46,107 @@ pub fn controller_defaults() -> ControllerDefaults {
         reference,
         reference_norms: cert.scalars.norms.clone(),
     }
+}
+
+/// The controller of `N` joints' defaults: `PendulumChain_n<N>` with its defaults
+/// (`fmu_chain::ChainParams::table_one`, `ChainDisturbance::table_one`), its `k_g1`, `k_g2`
+/// over the whole torus on the default grid (what `rise-cosim gains --plant
+/// PendulumChain_n<N>` prints), and the paper's reference cycled over the joints (the
+/// controller's default `ref_*` for any `N`).
+pub fn chain_controller_defaults<const N: usize>() -> ControllerDefaults<N> {
+    let chain = fmu_chain::ChainParams::table_one(N);
+    let b = ClassBounds::new(&chain.prepare(), PI, GridOptions::default());
+    let dist = fmu_chain::ChainDisturbance::table_one(N);
+    let arr = |v: &[f64]| -> [f64; N] { std::array::from_fn(|i| v[i]) };
+    let d = Sinusoids {
+        amp: arr(&dist.amp),
+        omega: arr(&dist.omega),
+        phase: arr(&dist.phase),
+    };
+    let (d1, d2) = (d.one_norm_max(1), d.one_norm_max(2));
+    let reference = Sinusoids::<N>::paper_reference_cycled();
+    ControllerDefaults {
+        cert: CertConstants {
+            plant: PlantConstants {
+                inertia: arr(&b.inertia),
+                friction: arr(&b.friction),
+                k_g1: b.k_g1,
+                k_g2: b.k_g2,
+            },
+            d_dot_1m: d1,
+            d_ddot_1m: d2,
+        },
+        reference,
+        reference_norms: SignalNorms::with_disturbance_bounds(
+            &Reference::Sinusoid(reference),
+            d1,
+            d2,
+        ),
+    }
+}
+
+/// The command that regenerates `fmu-controller/src/cert_defaults_n.rs`.
+pub const REGENERATE_CHAINS: &str = "cargo run -p certificate --bin cert-defaults -- --chains > fmu-controller/src/cert_defaults_n.rs";
+
+/// One size's module of `fmu-controller/src/cert_defaults_n.rs`.
+fn chain_module<const N: usize>(d: &ControllerDefaults<N>) -> String {
+    let c = &d.cert;
+    let n = &d.reference_norms;
+    let lines = [
+        format!("/// The controller of {N} joints: `PendulumChain_n{N}` with its defaults."),
+        format!("pub mod n{N} {{"),
+        "    /// `cert_M`: the diagonal of `M = diag(J_i)`, kg m².".to_string(),
+        format!("    pub const M: [f64; {N}] = {:?};", c.plant.inertia),
+        "    /// `cert_D`: the diagonal of `D`, N m s/rad.".to_string(),
+        format!("    pub const D: [f64; {N}] = {:?};", c.plant.friction),
+        "    /// `cert_k_g1`: `k_g1` of (7), N m/rad.".to_string(),
+        format!("    pub const K_G1: f64 = {:?};", c.plant.k_g1),
+        "    /// `cert_k_g2`: `k_g2` of (8), N m/rad².".to_string(),
+        format!("    pub const K_G2: f64 = {:?};", c.plant.k_g2),
+        "    /// `cert_dist_d1`: `‖ḋ‖_1M`, N m/s.".to_string(),
+        format!("    pub const DIST_D1: f64 = {:?};", c.d_dot_1m),
+        "    /// `cert_dist_d2`: `‖d̈‖_1M`, N m/s².".to_string(),
+        format!("    pub const DIST_D2: f64 = {:?};", c.d_ddot_1m),
+        "    /// The reference whose norms follow: `amp sin(omega t + phase)`.".to_string(),
+        format!(
+            "    pub const REFERENCE_AMP: [f64; {N}] = {:?};",
+            d.reference.amp
+        ),
+        format!(
+            "    pub const REFERENCE_OMEGA: [f64; {N}] = {:?};",
+            d.reference.omega
+        ),
+        format!(
+            "    pub const REFERENCE_PHASE: [f64; {N}] = {:?};",
+            d.reference.phase
+        ),
+        "    /// Its `‖q̇_d‖_M`.".to_string(),
+        format!("    pub const REFERENCE_QD_DOT_M: f64 = {:?};", n.qd_dot_m),
+        "    /// Its `‖q_d^(k)‖_1M`, k = 0..=4.".to_string(),
+        format!("    pub const REFERENCE_QD_1M: [f64; 5] = {:?};", n.qd_1m),
+        "}".to_string(),
+    ];
+    lines.join("\n") + "\n"
+}
+
+/// `fmu-controller/src/cert_defaults_n.rs`: the defaults of the controllers of 2 and 6 joints.
+pub fn chains_rust_source(n2: &ControllerDefaults<2>, n6: &ControllerDefaults<6>) -> String {
+    format!(
+        "//! Defaults of the certificate of the controllers of n = 2 and n = 6 joints: the start values of \
+the\n\
+//! `cert_*` parameters (PendulumChain_n<N> with its defaults: Table I's pendulums and disturbances\n\
+//! cycled; k_g1, k_g2 over the whole torus) and the norms of the default reference (the paper's,\n\
+//! cycled), computed by the certificate crate (`certificate::defaults::chain_controller_defaults`).\n\
+//!\n\
+//! GENERATED, do not edit. Regenerate with\n\
+//!     {REGENERATE_CHAINS}\n\
+//! `fmu-controller/tests/cert_defaults.rs` fails when this file differs from a fresh computation.\n\
+\n\
+{}\n\
+{}",
+        chain_module(n2),
+        chain_module(n6)
+    )
 }
 
 /// The command that regenerates the file, as its header states it.

@@ -61,28 +61,31 @@ impl Reference {
 /// one type shared with the certificate that checks them.
 pub use certificate_conditions::Gains;
 
-/// q_d(t) = amp·sin(ω t + φ) per joint.
+/// q_d(t) = amp·sin(ω t + φ) per joint (`N` joints).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sinusoid {
-    pub amp: [f64; 3],
-    pub omega: [f64; 3],
-    pub phase: [f64; 3],
+pub struct Sinusoid<const N: usize = 3> {
+    pub amp: [f64; N],
+    pub omega: [f64; N],
+    pub phase: [f64; N],
 }
 
-impl Default for Sinusoid {
-    /// Section IV: sin t, 0.5 sin 2t, 0.3 sin 3t.
+impl<const N: usize> Default for Sinusoid<N> {
+    /// Section IV: sin t, 0.5 sin 2t, 0.3 sin 3t; for `N` joints joint i takes the paper's
+    /// joint ((i − 1) mod 3) + 1 (the rule of every per-joint default, as PendulumChain's).
     fn default() -> Self {
+        const AMP: [f64; 3] = [1.0, 0.5, 0.3];
+        const OMEGA: [f64; 3] = [1.0, 2.0, 3.0];
         Sinusoid {
-            amp: [1.0, 0.5, 0.3],
-            omega: [1.0, 2.0, 3.0],
-            phase: [0.0; 3],
+            amp: std::array::from_fn(|i| AMP[i % 3]),
+            omega: std::array::from_fn(|i| OMEGA[i % 3]),
+            phase: [0.0; N],
         }
     }
 }
 
-impl Sinusoid {
+impl<const N: usize> Sinusoid<N> {
     /// (q_d(t), q̇_d(t)).
-    pub fn eval(&self, t: f64) -> ([f64; 3], [f64; 3]) {
+    pub fn eval(&self, t: f64) -> ([f64; N], [f64; N]) {
         let arg = |i: usize| self.omega[i] * t + self.phase[i];
         (
             std::array::from_fn(|i| self.amp[i] * arg(i).sin()),
@@ -102,44 +105,59 @@ pub fn sign(x: f64) -> f64 {
     }
 }
 
-/// What the controller outputs at a sample.
+/// What the controller outputs at a sample (`N` joints).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Output {
-    pub u: [f64; 3],
+pub struct Output<const N: usize = 3> {
+    pub u: [f64; N],
     /// q̃ = q − q_d.
-    pub e: [f64; 3],
-    pub s: [f64; 3],
+    pub e: [f64; N],
+    pub s: [f64; N],
     /// The integrator state z_k (zero for sliding mode, which has none).
-    pub z: [f64; 3],
+    pub z: [f64; N],
 }
 
-/// The controller's memory between samples.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Controller {
+impl<const N: usize> Default for Output<N> {
+    fn default() -> Self {
+        Output {
+            u: [0.0; N],
+            e: [0.0; N],
+            s: [0.0; N],
+            z: [0.0; N],
+        }
+    }
+}
+
+/// The controller's memory between samples (`N` joints).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Controller<const N: usize = 3> {
     /// z_{k−1}: the integrator value committed by the last step.
-    pub z: [f64; 3],
+    pub z: [f64; N],
     /// h_{k−1}: the length of the step that led to the current sample (0 at t_0).
     pub h_prev: f64,
 }
 
-impl Controller {
+impl<const N: usize> Default for Controller<N> {
+    fn default() -> Self {
+        Controller {
+            z: [0.0; N],
+            h_prev: 0.0,
+        }
+    }
+}
+
+impl<const N: usize> Controller<N> {
     /// The outputs at the current sample. Pure: commits nothing.
     pub fn output(
         &self,
         law: Law,
-        gains: &Gains,
-        q: &[f64; 3],
-        qdot: &[f64; 3],
-        q_d: &[f64; 3],
-        qdot_d: &[f64; 3],
-    ) -> Output {
-        let mut out = Output {
-            u: [0.0; 3],
-            e: [0.0; 3],
-            s: [0.0; 3],
-            z: [0.0; 3],
-        };
-        for i in 0..3 {
+        gains: &Gains<N>,
+        q: &[f64; N],
+        qdot: &[f64; N],
+        q_d: &[f64; N],
+        qdot_d: &[f64; N],
+    ) -> Output<N> {
+        let mut out = Output::default();
+        for i in 0..N {
             let e = q[i] - q_d[i];
             let s = (qdot[i] - qdot_d[i]) + gains.alpha * e;
             out.e[i] = e;
@@ -160,7 +178,7 @@ impl Controller {
     }
 
     /// Commit the sample's integrator value at the end of a step of length `h`.
-    pub fn commit(&mut self, out: &Output, h: f64) {
+    pub fn commit(&mut self, out: &Output<N>, h: f64) {
         self.z = out.z;
         self.h_prev = h;
     }

@@ -122,3 +122,38 @@ fn the_names_gains_prints_are_the_controllers_fixed_parameters() {
         .count();
     assert_eq!(declared, settings.len());
 }
+
+#[test]
+fn the_committed_defaults_of_two_and_six_joints_equal_a_fresh_computation() {
+    use certificate::defaults::{REGENERATE_CHAINS, chain_controller_defaults, chains_rust_source};
+    let (n2, n6) = (
+        chain_controller_defaults::<2>(),
+        chain_controller_defaults::<6>(),
+    );
+    let stale =
+        format!("fmu-controller/src/cert_defaults_n.rs is stale: run `{REGENERATE_CHAINS}`");
+    assert_eq!(
+        bits(fmu_controller::cert_defaults_n::n2::M),
+        bits(n2.cert.plant.inertia),
+        "{stale}"
+    );
+    assert_eq!(
+        bits(fmu_controller::cert_defaults_n::n6::M),
+        bits(n6.cert.plant.inertia),
+        "{stale}"
+    );
+    assert_eq!(
+        bits([
+            fmu_controller::cert_defaults_n::n6::K_G1,
+            fmu_controller::cert_defaults_n::n6::K_G2
+        ]),
+        bits([n6.cert.plant.k_g1, n6.cert.plant.k_g2]),
+        "{stale}"
+    );
+    // The whole file, character for character (every constant of both sizes).
+    assert_eq!(
+        include_str!("../src/cert_defaults_n.rs"),
+        chains_rust_source(&n2, &n6),
+        "{stale}"
+    );
+}

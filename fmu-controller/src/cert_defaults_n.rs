@@ -1,0 +1,56 @@
+//! Defaults of the certificate of the controllers of n = 2 and n = 6 joints: the start values of the
+//! `cert_*` parameters (PendulumChain_n<N> with its defaults: Table I's pendulums and disturbances
+//! cycled; k_g1, k_g2 over the whole torus) and the norms of the default reference (the paper's,
+//! cycled), computed by the certificate crate (`certificate::defaults::chain_controller_defaults`).
+//!
+//! GENERATED, do not edit. Regenerate with
+//!     cargo run -p certificate --bin cert-defaults -- --chains > fmu-controller/src/cert_defaults_n.rs
+//! `fmu-controller/tests/cert_defaults.rs` fails when this file differs from a fresh computation.
+
+/// The controller of 2 joints: `PendulumChain_n2` with its defaults.
+pub mod n2 {
+    /// `cert_M`: the diagonal of `M = diag(J_i)`, kg m².
+    pub const M: [f64; 2] = [0.103125, 0.1359375];
+    /// `cert_D`: the diagonal of `D`, N m s/rad.
+    pub const D: [f64; 2] = [0.001, 0.001];
+    /// `cert_k_g1`: `k_g1` of (7), N m/rad.
+    pub const K_G1: f64 = 38.50751115725094;
+    /// `cert_k_g2`: `k_g2` of (8), N m/rad².
+    pub const K_G2: f64 = 222.67118061514037;
+    /// `cert_dist_d1`: `‖ḋ‖_1M`, N m/s.
+    pub const DIST_D1: f64 = 23.981541178507975;
+    /// `cert_dist_d2`: `‖d̈‖_1M`, N m/s².
+    pub const DIST_D2: f64 = 58.0836012642298;
+    /// The reference whose norms follow: `amp sin(omega t + phase)`.
+    pub const REFERENCE_AMP: [f64; 2] = [1.0, 0.5];
+    pub const REFERENCE_OMEGA: [f64; 2] = [1.0, 2.0];
+    pub const REFERENCE_PHASE: [f64; 2] = [0.0, 0.0];
+    /// Its `‖q̇_d‖_M`.
+    pub const REFERENCE_QD_DOT_M: f64 = 1.4142135623730951;
+    /// Its `‖q_d^(k)‖_1M`, k = 0..=4.
+    pub const REFERENCE_QD_1M: [f64; 5] = [1.299038105676658, 2.0, 2.7358151040642205, 5.0, 8.714750360607374];
+}
+
+/// The controller of 6 joints: `PendulumChain_n6` with its defaults.
+pub mod n6 {
+    /// `cert_M`: the diagonal of `M = diag(J_i)`, kg m².
+    pub const M: [f64; 6] = [0.103125, 0.1359375, 0.16875, 0.103125, 0.1359375, 0.16875];
+    /// `cert_D`: the diagonal of `D`, N m s/rad.
+    pub const D: [f64; 6] = [0.001, 0.001, 0.001, 0.001, 0.001, 0.001];
+    /// `cert_k_g1`: `k_g1` of (7), N m/rad.
+    pub const K_G1: f64 = 145.52129046030078;
+    /// `cert_k_g2`: `k_g2` of (8), N m/rad².
+    pub const K_G2: f64 = 2152.609833864165;
+    /// `cert_dist_d1`: `‖ḋ‖_1M`, N m/s.
+    pub const DIST_D1: f64 = 63.3827463317125;
+    /// `cert_dist_d2`: `‖d̈‖_1M`, N m/s².
+    pub const DIST_D2: f64 = 125.79397513223127;
+    /// The reference whose norms follow: `amp sin(omega t + phase)`.
+    pub const REFERENCE_AMP: [f64; 6] = [1.0, 0.5, 0.3, 1.0, 0.5, 0.3];
+    pub const REFERENCE_OMEGA: [f64; 6] = [1.0, 2.0, 3.0, 1.0, 2.0, 3.0];
+    pub const REFERENCE_PHASE: [f64; 6] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    /// Its `‖q̇_d‖_M`.
+    pub const REFERENCE_QD_DOT_M: f64 = 2.3706539182259396;
+    /// Its `‖q_d^(k)‖_1M`, k = 0..=4.
+    pub const REFERENCE_QD_1M: [f64; 5] = [2.8563352442794914, 5.800000000000001, 10.122184120822787, 26.200000000000003, 63.774544424993096];
+}
