@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Builds the Python wheel target/wheels/rise_fmu-*.whl (design contract §8): the FMUs first
 # (scripts/build-fmus.sh), then the extension module rise_fmu._native (python/, pyo3, abi3
-# for CPython >= 3.9) with maturin, carrying PendulumPlant.fmu, RiseController.fmu,
-# Dahlquist.fmu, ClosedLoop.ssp, their FMI 3.0 archives (fmi3/), the type stubs and py.typed.
+# for CPython >= 3.9) with maturin, carrying every FMU of fmu-pack's MODELS (PendulumPlant,
+# RiseController, RiseController_n2, _n6, PendulumChain_n2, _n3, _n6, TwoLinkArm, Dahlquist),
+# ClosedLoop.ssp, ArmLoop.ssp, Chain6Loop.ssp, the FMI 3.0 archives (fmi3/), the type stubs
+# and py.typed.
 #
 #   scripts/build-wheel.sh        # then: pip install target/wheels/rise_fmu-*.whl
 #
@@ -21,8 +23,9 @@ bash scripts/build-fmus.sh "$target/fmu"
 data="python/rise_fmu/data"
 rm -rf "$data"
 mkdir -p "$data"
-# Every archive build-fmus.sh wrote (fmu-pack's MODELS) and the closed loop.
-for f in "$target"/fmu/*.fmu "$target/fmu/ClosedLoop.ssp"; do
+# Every archive build-fmus.sh wrote (fmu-pack's MODELS) and the closed loops (fmu-pack's
+# LOOPS: ClosedLoop.ssp, ArmLoop.ssp, Chain6Loop.ssp).
+for f in "$target"/fmu/*.fmu "$target"/fmu/*.ssp; do
     cp "$f" "$data/"
 done
 # FMI 3.0 archives (rise_fmu.fmu_path(name, fmi_version=3)).

@@ -2,8 +2,10 @@
 //! the FMI 2.0 folder `STAGING_DIR/<modelIdentifier>` into `OUT_DIR/<modelIdentifier>.fmu`
 //! and, when it was staged, the FMI 3.0 folder `STAGING_DIR/fmi3/<modelIdentifier>` into
 //! `OUT_DIR/fmi3/<modelIdentifier>.fmu` and `OUT_DIR/fmi3/ClosedLoop.ssp` (the same SSP 1.0
-//! system of the FMI 3.0 archives); then write `OUT_DIR/ClosedLoop.ssp` (plant and
-//! controller, FMI 2.0 only). Each folder holds modelDescription.xml, documentation/ and
+//! system of the FMI 3.0 archives); then write the systems of [`LOOPS`] from the FMI 2.0
+//! archives: `OUT_DIR/ClosedLoop.ssp` (PendulumPlant and RiseController), `OUT_DIR/ArmLoop.ssp`
+//! (TwoLinkArm and RiseController_n2) and `OUT_DIR/Chain6Loop.ssp` (PendulumChain_n6 and
+//! RiseController_n6). Each folder holds modelDescription.xml, documentation/ and
 //! `binaries/<platform>/<id>.<ext>` for the platforms of [`PLATFORMS`] that were built, under
 //! that FMI version's folder names. `fmu-pack models` prints [`MODELS`], one model a line, and
 //! `fmu-pack platforms` prints [`PLATFORMS`], for scripts/build-fmus.sh: the list of the
@@ -36,7 +38,7 @@ struct ModelCrate {
     /// The binary of the package that writes modelDescription.xml and documentation/.
     describe: &'static str,
     /// Cargo features of the package besides `export`, comma-separated, for a package that
-    /// builds several FMUs (fmu-chain: the size); `""` for none (`-` in `fmu-pack models`).
+    /// builds several FMUs (fmu-chain, fmu-controller: the size); `""` for none (`-` in `fmu-pack models`).
     features: &'static str,
 }
 
@@ -56,6 +58,20 @@ const MODELS: &[ModelCrate] = &[
         id: "RiseController",
         describe: "describe-controller",
         features: "",
+    },
+    ModelCrate {
+        package: "fmu-controller",
+        lib: "fmu_controller",
+        id: "RiseController_n2",
+        describe: "describe-controller",
+        features: "n2",
+    },
+    ModelCrate {
+        package: "fmu-controller",
+        lib: "fmu_controller",
+        id: "RiseController_n6",
+        describe: "describe-controller",
+        features: "n6",
     },
     ModelCrate {
         package: "fmu-dahlquist",
@@ -172,9 +188,50 @@ impl Fmi {
     }
 }
 
-/// The components of ClosedLoop.ssp: (component name, modelIdentifier).
-const PLANT: &str = "PendulumPlant";
-const CONTROLLER: &str = "RiseController";
+/// One closed loop fmu-pack writes as an SSP 1.0 system `OUT_DIR/<name>.ssp`: the plant and
+/// the controller of `joints` joints as components `plant` and `controller`, plant q, qdot →
+/// controller q, qdot, controller u → plant u.
+struct Loop {
+    /// The system's name and file name.
+    name: &'static str,
+    /// The plant's modelIdentifier (a row of [`MODELS`]).
+    plant: &'static str,
+    /// The controller's modelIdentifier (a row of [`MODELS`]).
+    controller: &'static str,
+    joints: usize,
+    /// `ssd:System`'s description.
+    description: &'static str,
+}
+
+/// The paper's loop (FMI 2.0 and, with the same SystemStructure.ssd, FMI 3.0).
+const CLOSED_LOOP: Loop = Loop {
+    name: "ClosedLoop",
+    plant: "PendulumPlant",
+    controller: "RiseController",
+    joints: 3,
+    description: "Three coupled inverted pendulums under RISE control (Fig. 4 of the paper with the default parameters)",
+};
+
+/// Every system fmu-pack writes from the FMI 2.0 archives (design §10: ArmLoop, Chain6Loop).
+const LOOPS: &[Loop] = &[
+    CLOSED_LOOP,
+    Loop {
+        name: "ArmLoop",
+        plant: "TwoLinkArm",
+        controller: "RiseController_n2",
+        joints: 2,
+        description: "A two-link arm in a vertical plane (TwoLinkArm, M(q) and Coriolis forces; outside Proposition 1) \
+                      under RISE control of two joints (scenario arm-tracking: sinusoidal tracking)",
+    },
+    Loop {
+        name: "Chain6Loop",
+        plant: "PendulumChain_n6",
+        controller: "RiseController_n6",
+        joints: 6,
+        description: "Six inverted pendulums in a row coupled by springs (PendulumChain_n6, the paper's class) \
+                      under RISE control of six joints (scenario chain6-rise: stabilisation)",
+    },
+];
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -241,20 +298,23 @@ fn run(out: &Path, staging: &Path) -> Result<(), String> {
         }
         packed.push((m.id, md, fmu));
     }
-    let find = |id: &str| {
+    let find = |system: &str, id: &str| {
         packed
             .iter()
             .find(|(i, _, _)| *i == id)
             .map(|(_, md, fmu)| (md, fmu.as_path()))
-            .ok_or_else(|| format!("ClosedLoop.ssp needs {id}, which is not in fmu-pack's MODELS"))
+            .ok_or_else(|| format!("{system}.ssp needs {id}, which is not in fmu-pack's MODELS"))
     };
-    let (plant, plant_fmu) = find(PLANT)?;
-    let (controller, controller_fmu) = find(CONTROLLER)?;
-    write_ssp(
-        &out.join("ClosedLoop.ssp"),
-        (plant, plant_fmu),
-        (controller, controller_fmu),
-    )?;
+    for system in LOOPS {
+        write_ssp(
+            &out.join(format!("{}.ssp", system.name)),
+            system,
+            find(system.name, system.plant)?,
+            find(system.name, system.controller)?,
+        )?;
+    }
+    let (plant, _) = find(CLOSED_LOOP.name, CLOSED_LOOP.plant)?;
+    let (controller, _) = find(CLOSED_LOOP.name, CLOSED_LOOP.controller)?;
     // FMI 3.0, after the FMI 2.0 archives and the SSP are complete: every model whose folder
     // was staged (build-fmus.sh has warned about the others).
     let out3 = out.join("fmi3");
@@ -280,11 +340,16 @@ fn run(out: &Path, staging: &Path) -> Result<(), String> {
     // the FMI 3.0 archives as its resources.
     let ssp3 = out3.join("ClosedLoop.ssp");
     let (plant3, controller3) = (
-        out3.join(format!("{PLANT}.fmu")),
-        out3.join(format!("{CONTROLLER}.fmu")),
+        out3.join(format!("{}.fmu", CLOSED_LOOP.plant)),
+        out3.join(format!("{}.fmu", CLOSED_LOOP.controller)),
     );
     if plant3.is_file() && controller3.is_file() {
-        write_ssp(&ssp3, (plant, &plant3), (controller, &controller3))?;
+        write_ssp(
+            &ssp3,
+            &CLOSED_LOOP,
+            (plant, &plant3),
+            (controller, &controller3),
+        )?;
     } else if ssp3.exists() {
         std::fs::remove_file(&ssp3)
             .map_err(|e| format!("cannot remove the stale {}: {e}", ssp3.display()))?;
@@ -537,20 +602,22 @@ fn connectors(md: &ModelDescription, used: &[&str]) -> Result<String, String> {
 const OMS_NS: &str =
     "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
-/// ClosedLoop.ssp at `path`: SSP 1.0, the two FMUs as components `plant` and
-/// `controller`; plant q, qdot → controller q, qdot; controller u → plant u; OMSimulator's
-/// fixed-step master annotation (step 1 ms) on the system and the experiment. The connectors
-/// come from the FMI 2.0 descriptions; the archives may be FMI 2.0 or FMI 3.0 (whose array
-/// elements have the same names in an importer that names them as FMI 2.0 does).
+/// The system `system` (ClosedLoop.ssp, ...) at `path`: SSP 1.0, the two FMUs as components
+/// `plant` and `controller`; plant q, qdot → controller q, qdot; controller u → plant u, for
+/// each of its joints; OMSimulator's fixed-step master annotation (step 1 ms) on the system
+/// and the experiment. The connectors come from the FMI 2.0 descriptions; the archives may be
+/// FMI 2.0 or FMI 3.0 (whose array elements have the same names in an importer that names
+/// them as FMI 2.0 does).
 fn write_ssp(
     path: &Path,
+    system: &Loop,
     (plant, plant_fmu): (&ModelDescription, &Path),
     (controller, controller_fmu): (&ModelDescription, &Path),
 ) -> Result<(), String> {
     let mut connections = String::new();
     let mut used_plant: Vec<String> = Vec::new();
     let mut used_controller: Vec<String> = Vec::new();
-    for i in 1..=3 {
+    for i in 1..=system.joints {
         for (from, fv, to, tv) in [
             ("plant", format!("q[{i}]"), "controller", format!("q[{i}]")),
             (
@@ -586,8 +653,8 @@ fn write_ssp(
     let (plant_id, controller_id) = (id(plant), id(controller));
     let ssd = format!(
         r#"<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="ClosedLoop" generationTool="rise-fmu fmu-pack">
-  <ssd:System name="ClosedLoop" description="Three coupled inverted pendulums under RISE control (Fig. 4 of the paper with the default parameters)">
+<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="{name}" generationTool="rise-fmu fmu-pack">
+  <ssd:System name="{name}" description="{description}">
     <ssd:Elements>
       <ssd:Component name="plant" type="application/x-fmu-sharedlibrary" source="resources/{plant_id}.fmu">
         <ssd:Connectors>
@@ -614,13 +681,15 @@ fn write_ssp(
     <ssd:Annotations>
       <ssc:Annotation type="org.openmodelica">
         <oms:Annotations xmlns:oms="{OMS_NS}">
-          <oms:SimulationInformation resultFile="ClosedLoop_res.mat" loggingInterval="0" bufferSize="10" signalFilter=".*"/>
+          <oms:SimulationInformation resultFile="{name}_res.mat" loggingInterval="0" bufferSize="10" signalFilter=".*"/>
         </oms:Annotations>
       </ssc:Annotation>
     </ssd:Annotations>
   </ssd:DefaultExperiment>
 </ssd:SystemStructureDescription>
 "#,
+        name = system.name,
+        description = escape(system.description),
         plant_connectors = connectors(
             plant,
             &used_plant.iter().map(String::as_str).collect::<Vec<_>>()

@@ -1,7 +1,10 @@
 """rise_fmu: the RISE pendulum FMUs and their co-simulation engine, for Python.
 
-The package carries two FMI 2.0 Co-Simulation FMUs (``PendulumPlant``, ``RiseController``),
-the closed loop as an SSP 1.0 system (``ClosedLoop.ssp``) and the engine of the
+The package carries the FMUs (``PendulumPlant``, ``RiseController`` for three joints,
+``RiseController_n2`` and ``RiseController_n6`` for two and six, ``PendulumChain_n2``, ``_n3``,
+``_n6``, ``TwoLinkArm``, ``Dahlquist``), the closed loops as SSP 1.0 systems
+(``ClosedLoop.ssp``, the paper's; ``ArmLoop.ssp``, the arm under RISE; ``Chain6Loop.ssp``, six
+pendulums under RISE) and the engine of the
 ``rise-cosim`` command line, compiled in (Rust, through pyo3). Every number it returns is
 the command line's, bit for bit:
 
@@ -10,7 +13,7 @@ the command line's, bit for bit:
 - :func:`report`: the five figures of a run, as ``rise-cosim report --json``;
 - :func:`sweep`: many runs, as ``rise-cosim sweep`` (a pandas DataFrame), on local threads
   or on a Dask cluster (``pip install rise_fmu[dask]`` for pandas, dask and distributed);
-- :func:`scenarios`: the paper's four scenarios.
+- :func:`scenarios`: the paper's four scenarios and ``arm-tracking``, ``chain6-rise``.
 
 Errors are :class:`Error` subclasses (:class:`LoadError`, :class:`SettingError`,
 :class:`SpecError`, :class:`SimulationError`) whose messages are the command line's. The
@@ -75,8 +78,10 @@ class FmuWarning(UserWarning):
 def fmu_path(name: str, fmi_version: int = 2) -> str:
     """The path of a bundled FMU archive, ``<name>.fmu``.
 
-    ``name`` is a modelIdentifier: ``"PendulumPlant"`` or ``"RiseController"`` (and the
-    example model ``"Dahlquist"``). ``fmi_version`` 2 (default) gives the FMI 2.0 archive
+    ``name`` is a modelIdentifier: ``"PendulumPlant"``, ``"RiseController"`` (three joints),
+    ``"RiseController_n2"``, ``"RiseController_n6"``, ``"PendulumChain_n2"``,
+    ``"PendulumChain_n3"``, ``"PendulumChain_n6"``, ``"TwoLinkArm"`` (and the example model
+    ``"Dahlquist"``). ``fmi_version`` 2 (default) gives the FMI 2.0 archive
     (linux64 and win64 binaries), 3 the FMI 3.0 one (x86_64-linux, x86_64-windows,
     aarch64-linux); each declares Model Exchange and Co-Simulation, so fmpy and other FMI
     tools open it directly in either interface, e.g.
@@ -97,23 +102,35 @@ def fmu_path(name: str, fmi_version: int = 2) -> str:
     return str(path)
 
 
-def ssp_path() -> str:
-    """The path of the bundled ``ClosedLoop.ssp``: the SSP 1.0 system of the closed loop,
-    components ``plant`` (PendulumPlant) and ``controller`` (RiseController), plant ``q``,
-    ``qdot`` to controller ``q``, ``qdot`` and controller ``u`` to plant ``u``, default
-    experiment 0..20 s. It is the system :func:`simulate` and :func:`sweep` run when none
-    is given."""
-    path = _DATA / "ClosedLoop.ssp"
+def ssp_path(name: str = "ClosedLoop") -> str:
+    """The path of a bundled SSP 1.0 system, ``<name>.ssp``; by default ``ClosedLoop.ssp``,
+    the closed loop of the paper: components ``plant`` (PendulumPlant) and ``controller``
+    (RiseController), plant ``q``, ``qdot`` to controller ``q``, ``qdot`` and controller
+    ``u`` to plant ``u``, default experiment 0..20 s. It is the system :func:`simulate` and
+    :func:`sweep` run when none is given (and no scenario names another).
+
+    ``"ArmLoop"``: TwoLinkArm and RiseController_n2, ``"Chain6Loop"``: PendulumChain_n6 and
+    RiseController_n6, with the same components and connections per joint (the systems of
+    the scenarios ``arm-tracking`` and ``chain6-rise``).
+
+    Raises :class:`LoadError` for a name that is not bundled, listing those that are."""
+    path = _DATA / f"{name}.ssp"
     if not path.is_file():
-        raise LoadError(f"the bundled ClosedLoop.ssp is missing from {_DATA}")
+        known = sorted(p.stem for p in _DATA.glob("*.ssp"))
+        raise LoadError(
+            f"no bundled system named `{name}` in {_DATA}; the bundled systems are: {', '.join(known)}"
+        )
     return str(path)
 
 
 def scenarios() -> Dict[str, Dict[str, Any]]:
-    """The paper's scenarios (design contract §4), as ``rise-cosim scenarios`` lists them:
-    name -> ``{"description", "settings", "start_time", "stop_time", "step"}``; the
+    """The scenarios (the paper's four of design contract §4, and ``arm-tracking``,
+    ``chain6-rise`` of §10), as ``rise-cosim scenarios`` lists them: name ->
+    ``{"description", "settings", "start_time", "stop_time", "step", "system"}``; the
     settings are ``instance.variable=value`` texts applied after the SSP bindings and
-    before ``set``."""
+    before ``set``; ``system`` is the file name of the system the scenario is written for
+    (``"ClosedLoop.ssp"``, ``"ArmLoop.ssp"``, ``"Chain6Loop.ssp"``: :func:`ssp_path` of its
+    stem)."""
     return {
         name: {
             "description": description,
@@ -121,8 +138,9 @@ def scenarios() -> Dict[str, Dict[str, Any]]:
             "start_time": start,
             "stop_time": stop,
             "step": step,
+            "system": system,
         }
-        for name, description, settings, start, stop, step in _native.scenario_table()
+        for name, description, settings, start, stop, step, system in _native.scenario_table()
     }
 
 
@@ -202,11 +220,14 @@ def simulate(
     system:
         An SSP archive (``.ssp``), a system structure description (``.ssd``) or a single
         FMU (``.fmu``, a system of one component named by its modelName). Default: the
-        bundled ClosedLoop.ssp (:func:`ssp_path`).
+        bundled system of the scenario (``ArmLoop.ssp`` for ``"arm-tracking"``,
+        ``Chain6Loop.ssp`` for ``"chain6-rise"``), else the bundled ClosedLoop.ssp
+        (:func:`ssp_path`).
     scenario:
-        One of the paper's scenarios (``"fig2-rise"``, ``"fig2-pid"``, ``"fig3-smc"``,
-        ``"fig4-tracking"``; see :func:`scenarios`): its settings and its experiment
-        (0..20 s, 1 ms), which ``start_time``, ``stop_time`` and ``step`` override.
+        One of the scenarios (the paper's ``"fig2-rise"``, ``"fig2-pid"``, ``"fig3-smc"``,
+        ``"fig4-tracking"``, and ``"arm-tracking"``, ``"chain6-rise"``; see
+        :func:`scenarios`): its settings and its experiment (0..20 s, 1 ms), which
+        ``start_time``, ``stop_time`` and ``step`` override.
     start_time, stop_time, step:
         The experiment in s. Defaults: the scenario's, else the SSD's DefaultExperiment
         (else the first FMU's), else 0, 1 and 1e-3.
@@ -260,7 +281,12 @@ def simulate(
     >>> r = rise_fmu.simulate(scenario="fig4-tracking")
     >>> r["time"][-1], r["plant.q[1]"][-1]
     """
-    path = ssp_path() if system is None else os.fspath(system)
+    if system is not None:
+        path = os.fspath(system)
+    else:
+        known = scenarios() if isinstance(scenario, str) else {}
+        wanted = known[scenario]["system"] if scenario in known else "ClosedLoop.ssp"
+        path = ssp_path(wanted[: -len(".ssp")])
     if isinstance(columns, str):
         columns = [c for c in columns.split(",")]
     elif columns is not None:

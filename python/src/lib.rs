@@ -492,9 +492,11 @@ fn report_values<'py>(
         .collect())
 }
 
-/// The paper's scenarios: `(name, description, settings, start, stop, step)`.
+/// The scenarios: `(name, description, settings, start, stop, step, system)` (`system`: the
+/// file name of the system it is written for, `ClosedLoop.ssp`, `ArmLoop.ssp`, ...).
 #[pyfunction]
-fn scenario_table() -> Vec<(String, String, Vec<String>, f64, f64, f64)> {
+#[allow(clippy::type_complexity)]
+fn scenario_table() -> Vec<(String, String, Vec<String>, f64, f64, f64, String)> {
     scenarios::SCENARIOS
         .iter()
         .map(|s| {
@@ -505,6 +507,7 @@ fn scenario_table() -> Vec<(String, String, Vec<String>, f64, f64, f64)> {
                 s.start_time,
                 s.stop_time,
                 s.step_size,
+                s.system.to_owned(),
             )
         })
         .collect()

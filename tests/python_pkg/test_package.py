@@ -7,6 +7,7 @@ import pydoc
 import sys
 import zipfile
 
+import numpy as np
 import pytest
 
 import rise_fmu
@@ -76,8 +77,40 @@ def test_unknown_fmu_name_lists_the_bundled_ones():
         rise_fmu.fmu_path("Pendulum")
     assert str(e.value) == (
         "no bundled FMI 2 FMU named `Pendulum`; the bundled FMUs are: Dahlquist, PendulumChain_n2, "
-        "PendulumChain_n3, PendulumChain_n6, PendulumPlant, RiseController, TwoLinkArm"
+        "PendulumChain_n3, PendulumChain_n6, PendulumPlant, RiseController, RiseController_n2, "
+        "RiseController_n6, TwoLinkArm"
     )
+
+
+@pytest.mark.parametrize(
+    "system, plant, controller",
+    [("ArmLoop", "TwoLinkArm", "RiseController_n2"), ("Chain6Loop", "PendulumChain_n6", "RiseController_n6")],
+)
+def test_the_n_joint_systems_are_bundled(system, plant, controller):
+    with zipfile.ZipFile(rise_fmu.ssp_path(system)) as z:
+        names = z.namelist()
+        ssd = z.read("SystemStructure.ssd").decode()
+    assert f'name="{system}"' in ssd and 'name="plant"' in ssd and 'name="controller"' in ssd
+    assert f"resources/{plant}.fmu" in names and f"resources/{controller}.fmu" in names
+    assert pathlib.Path(rise_fmu.fmu_path(controller)).name == f"{controller}.fmu"
+
+
+def test_unknown_system_name_lists_the_bundled_ones():
+    with pytest.raises(rise_fmu.LoadError) as e:
+        rise_fmu.ssp_path("Arm")
+    assert str(e.value).endswith("the bundled systems are: ArmLoop, Chain6Loop, ClosedLoop")
+
+
+def test_arm_tracking_runs_on_the_bundled_arm_loop():
+    # No system: the scenario's own (ArmLoop.ssp), the same numbers as naming it.
+    cols = ["controller.e[1]", "controller.e[2]"]
+    r = rise_fmu.simulate(scenario="arm-tracking", columns=cols)
+    again = rise_fmu.simulate(rise_fmu.ssp_path("ArmLoop"), scenario="arm-tracking", columns=cols)
+    for c in cols:
+        assert np.array_equal(r[c], again[c])
+    last = r["time"] >= 15.0 - 1e-9
+    assert max(float(np.max(np.abs(r[c][last]))) for c in cols) < 1e-3
+    assert rise_fmu.scenarios()["arm-tracking"]["system"] == "ArmLoop.ssp"
 
 
 def test_scenarios_are_the_clis(cli):
@@ -85,7 +118,7 @@ def test_scenarios_are_the_clis(cli):
 
     text = run_cli(cli, "scenarios").stdout
     s = rise_fmu.scenarios()
-    assert list(s) == ["fig2-rise", "fig2-pid", "fig3-smc", "fig4-tracking"]
+    assert list(s) == ["fig2-rise", "fig2-pid", "fig3-smc", "fig4-tracking", "arm-tracking", "chain6-rise"]
     for name, v in s.items():
         assert f"{name}  (t = 0 .. 20 s, step 0.001 s)" in text
         for setting in v["settings"]:

@@ -1,5 +1,5 @@
 //! The project's own archives (`target/fmu/<modelIdentifier>.fmu` for every model fmu-pack
-//! lists, and `target/fmu/ClosedLoop.ssp`), built by `scripts/build-fmus.sh` when one is
+//! lists, and the systems `target/fmu/ClosedLoop.ssp`, `ArmLoop.ssp`, `Chain6Loop.ssp`), built by `scripts/build-fmus.sh` when one is
 //! missing or older than the sources it is made from: the one helper every test uses, so no
 //! test runs against stale FMUs after a model edit. The build runs at most once per test process (`OnceLock`) and under an
 //! exclusive `flock` on `target/fmu-build.lock`, so parallel tests and test binaries never
@@ -43,12 +43,19 @@ pub fn archives() -> Vec<String> {
     out
 }
 
-/// [`archives`] and their FMI 3.0 counterparts (`fmi3/<id>.fmu`, `fmi3/ClosedLoop.ssp`):
-/// everything the build writes, which must all be newer than the sources.
+/// The systems fmu-pack writes from the FMI 2.0 archives only (its `LOOPS` besides
+/// ClosedLoop.ssp, which has an FMI 3.0 twin).
+pub const FMI2_SYSTEMS: &[&str] = &["ArmLoop.ssp", "Chain6Loop.ssp"];
+
+/// [`archives`] and their FMI 3.0 counterparts (`fmi3/<id>.fmu`, `fmi3/ClosedLoop.ssp`), and
+/// [`FMI2_SYSTEMS`]: everything the build writes, which must all be newer than the sources.
 pub fn all_archives() -> Vec<String> {
     let fmi2 = archives();
     let fmi3: Vec<String> = fmi2.iter().map(|a| format!("fmi3/{a}")).collect();
-    fmi2.into_iter().chain(fmi3).collect()
+    fmi2.into_iter()
+        .chain(fmi3)
+        .chain(FMI2_SYSTEMS.iter().map(|s| s.to_string()))
+        .collect()
 }
 
 fn sources() -> Vec<PathBuf> {
@@ -97,6 +104,14 @@ pub fn fmu3_path(model_identifier: &str) -> PathBuf {
 pub fn ssp3_path() -> PathBuf {
     fmu_path("PendulumPlant");
     fmu_dir().join("fmi3/ClosedLoop.ssp")
+}
+
+/// `target/fmu/<name>.ssp` (`ClosedLoop`, `ArmLoop`, `Chain6Loop`), built first if needed.
+pub fn system_path(name: &str) -> PathBuf {
+    fmu_path("PendulumPlant");
+    let path = fmu_dir().join(format!("{name}.ssp"));
+    assert!(path.is_file(), "{} was not built", path.display());
+    path
 }
 
 /// `target/fmu/ClosedLoop.ssp`, built first if needed.
