@@ -206,7 +206,7 @@ enum Command {
         /// A .fmu, .ssp or .ssd file.
         file: PathBuf,
     },
-    /// List the paper's scenarios and their settings.
+    /// List the scenarios (the paper's four, arm-tracking, chain6-rise), their systems and settings.
     Scenarios,
     /// Show the extraction cache (each archive is extracted once per content into it and
     /// reused by later runs): its folder, entries and size, and the archive each entry was
@@ -506,10 +506,27 @@ struct SimulateArgs {
 }
 
 /// `rise-cosim gains` with the scenario and the plant's and controller's --set values of a
-/// run, quoted for a shell: where a certificate warning's details are.
-fn gains_command(scenario: Option<&str>, set: &[String]) -> String {
+/// run, quoted for a shell: where a certificate warning's details are. `plant` is the
+/// modelIdentifier of the system's `plant` component: a plant `gains --plant` knows besides
+/// PendulumPlant (a chain, the arm) is named with `--plant`, and the scenario only where
+/// `gains` evaluates its settings (three joints: PendulumPlant or a chain of three; for the
+/// arm `gains` says why Proposition 1 does not cover it, for other chains it gives their
+/// constants).
+fn gains_command(scenario: Option<&str>, set: &[String], plant: Option<&str>) -> String {
     let mut words = vec!["rise-cosim gains".to_owned()];
-    if let Some(s) = scenario {
+    // The joints `gains` evaluates a scenario for: three (PendulumPlant, a chain of three).
+    let chain = plant
+        .and_then(|p| p.strip_prefix("PendulumChain_n"))
+        .and_then(|n| n.parse::<usize>().ok());
+    let three_joints = match (plant, chain) {
+        (Some("TwoLinkArm"), _) => false,
+        (_, Some(n)) => n == 3,
+        _ => true,
+    };
+    if let Some(p) = plant.filter(|p| *p == "TwoLinkArm" || chain.is_some()) {
+        words.push(format!("--plant {p}"));
+    }
+    if let Some(s) = scenario.filter(|_| three_joints) {
         words.push(format!("--scenario {s}"));
     }
     for item in set {
@@ -671,7 +688,15 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
     let warnings = (!a.no_fmu_warnings).then(|| {
         FmuWarnings::new(
             a.full_warnings,
-            gains_command(a.scenario.as_deref(), &a.set),
+            gains_command(
+                a.scenario.as_deref(),
+                &a.set,
+                system
+                    .components()
+                    .iter()
+                    .find(|c| c.name == "plant")
+                    .map(|c| c.fmu.model_identifier()),
+            ),
         )
     });
     let options = Options {
@@ -1010,7 +1035,10 @@ fn millis(t: f64) -> f64 {
 }
 
 fn print_scenarios() {
-    outln!("The paper's experiments (design contract §4); use with --scenario NAME.");
+    outln!(
+        "The paper's experiments (design contract §4) and design §10's; use with --scenario NAME \
+         on the system named (target/fmu/)."
+    );
     outln!("Settings are applied after SSP bindings and before --set.\n");
     for s in &SCENARIOS {
         outln!(
@@ -1021,6 +1049,7 @@ fn print_scenarios() {
             s.step_size
         );
         outln!("    {}", s.description);
+        outln!("    system: {}", s.system);
         for setting in s.settings {
             outln!("    {setting}");
         }
