@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Builds the Python wheel target/wheels/rise_fmu-*.whl (design contract §8): the FMUs first
 # (scripts/build-fmus.sh), then the extension module rise_fmu._native (python/, pyo3, abi3
-# for CPython >= 3.9) with maturin, carrying every archive build-fmus.sh writes (PendulumPlant,
-# RiseController, Dahlquist, the chains and the arm), ClosedLoop.ssp, the FMI 3.0 archives
-# (fmi3/, where the chain is PendulumChain.fmu with structural n), the type stubs and py.typed.
+# for CPython >= 3.9) with maturin, carrying every FMU of fmu-pack's MODELS (PendulumPlant,
+# RiseController, RiseController_n2, _n6, PendulumChain_n2, _n3, _n6, TwoLinkArm, Dahlquist),
+# ClosedLoop.ssp, ArmLoop.ssp, Chain6Loop.ssp, the FMI 3.0 archives (fmi3/, where the chain is
+# PendulumChain.fmu with structural n, and fmi3/ClosedLoop.ssp), the type stubs and py.typed.
 #
 #   scripts/build-wheel.sh        # then: pip install target/wheels/rise_fmu-*.whl
 #
@@ -33,7 +34,8 @@ fi
 data="python/rise_fmu/data"
 rm -rf "$data"
 mkdir -p "$data"
-# Every archive build-fmus.sh wrote (fmu-pack's MODELS) and the closed loop.
+# Every archive build-fmus.sh wrote (fmu-pack's MODELS) and the closed loops (fmu-pack's
+# LOOPS: ClosedLoop.ssp, ArmLoop.ssp, Chain6Loop.ssp).
 for f in "$fmus"/*.fmu "$fmus"/*.ssp; do
     cp "$f" "$data/"
 done
