@@ -144,7 +144,9 @@ fi
 # FMI 2.0 folder $staging/<id> and the FMI 3.0 folder $staging/fmi3/<id>.
 # A package that builds several FMUs (fmu-chain) picks one with the features of its row; the
 # row's last column names the FMI versions of its archives (2,3; fmu-chain's fixed sizes 2 only;
-# the structural PendulumChain 3 only).
+# the structural PendulumChain 3 only). Two rows may share a modelIdentifier with disjoint
+# versions: RiseController's FMI 2.0 archive is the n = 3 build, its FMI 3.0 one the build with
+# feature `structural`.
 while read -r package lib id describe extra versions; do
     if [[ -n "${RISE_FMU_ONLY+set}" ]] && ! grep -qxF "$id" < <(tr ' ' '\n' <<<"$RISE_FMU_ONLY"); then
         continue
@@ -157,19 +159,19 @@ while read -r package lib id describe extra versions; do
         for f in "${extras[@]}"; do features+=",$package/$f"; done
     fi
     cargo build --release -q --target-dir "$export_dir" -p "$package" --features "$features"
-    mkdir -p "$dir" "$dir3"
+    # Only the folders of this row's versions: another row of the same modelIdentifier
+    # (RiseController: "2" for n = 3, "3" for the structural build) stages the other one.
     with_fmi2=1
     if [[ "$versions" == *2* ]]; then
+        mkdir -p "$dir"
         "$export_release/$describe" "$dir"
     else
-        rm -rf "$dir"
         with_fmi2=0
     fi
     with_fmi3=1
     if [[ "$versions" != *3* ]]; then
-        rm -rf "$dir3"
         with_fmi3=0
-    elif ! "$export_release/$describe" --fmi-version 3 "$dir3" >"$staging/describe3.log" 2>&1; then
+    elif ! { mkdir -p "$dir3" && "$export_release/$describe" --fmi-version 3 "$dir3" >"$staging/describe3.log" 2>&1; }; then
         echo "build-fmus.sh: WARNING: no FMI 3.0 archive of $id: $describe --fmi-version 3 failed: $(tail -n 1 "$staging/describe3.log")" >&2
         rm -rf "$dir3"
         with_fmi3=0

@@ -129,11 +129,18 @@ fn chain_module<const N: usize>(d: &ControllerDefaults<N>) -> String {
     lines.join("\n") + "\n"
 }
 
-/// `fmu-controller/src/cert_defaults_n.rs`: the defaults of the controllers of 2 and 6 joints.
-pub fn chains_rust_source(n2: &ControllerDefaults<2>, n6: &ControllerDefaults<6>) -> String {
+/// `fmu-controller/src/cert_defaults_n.rs`: the defaults of the controllers of 2, 4, 5 and 6
+/// joints (the FMI 3.0 RiseController's sizes besides n = 3, whose defaults are
+/// `cert_defaults.rs`'s).
+pub fn chains_rust_source(
+    n2: &ControllerDefaults<2>,
+    n4: &ControllerDefaults<4>,
+    n5: &ControllerDefaults<5>,
+    n6: &ControllerDefaults<6>,
+) -> String {
     format!(
-        "//! Defaults of the certificate of the controllers of n = 2 and n = 6 joints: the start values of \
-the\n\
+        "//! Defaults of the certificate of the controllers of n = 2, 4, 5 and 6 joints: the start values \
+of the\n\
 //! `cert_*` parameters (PendulumChain_n<N> with its defaults: Table I's pendulums and disturbances\n\
 //! cycled; k_g1, k_g2 over the whole torus) and the norms of the default reference (the paper's,\n\
 //! cycled), computed by the certificate crate (`certificate::defaults::chain_controller_defaults`).\n\
@@ -143,8 +150,12 @@ the\n\
 //! `fmu-controller/tests/cert_defaults.rs` fails when this file differs from a fresh computation.\n\
 \n\
 {}\n\
+{}\n\
+{}\n\
 {}",
         chain_module(n2),
+        chain_module(n4),
+        chain_module(n5),
         chain_module(n6)
     )
 }

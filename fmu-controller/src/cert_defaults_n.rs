@@ -1,4 +1,4 @@
-//! Defaults of the certificate of the controllers of n = 2 and n = 6 joints: the start values of the
+//! Defaults of the certificate of the controllers of n = 2, 4, 5 and 6 joints: the start values of the
 //! `cert_*` parameters (PendulumChain_n<N> with its defaults: Table I's pendulums and disturbances
 //! cycled; k_g1, k_g2 over the whole torus) and the norms of the default reference (the paper's,
 //! cycled), computed by the certificate crate (`certificate::defaults::chain_controller_defaults`).
@@ -29,6 +29,54 @@ pub mod n2 {
     pub const REFERENCE_QD_DOT_M: f64 = 1.4142135623730951;
     /// Its `‖q_d^(k)‖_1M`, k = 0..=4.
     pub const REFERENCE_QD_1M: [f64; 5] = [1.299038105676658, 2.0, 2.7358151040642205, 5.0, 8.714750360607374];
+}
+
+/// The controller of 4 joints: `PendulumChain_n4` with its defaults.
+pub mod n4 {
+    /// `cert_M`: the diagonal of `M = diag(J_i)`, kg m².
+    pub const M: [f64; 4] = [0.103125, 0.1359375, 0.16875, 0.103125];
+    /// `cert_D`: the diagonal of `D`, N m s/rad.
+    pub const D: [f64; 4] = [0.001, 0.001, 0.001, 0.001];
+    /// `cert_k_g1`: `k_g1` of (7), N m/rad.
+    pub const K_G1: f64 = 97.01419364020052;
+    /// `cert_k_g2`: `k_g2` of (8), N m/rad².
+    pub const K_G2: f64 = 956.7154817174066;
+    /// `cert_dist_d1`: `‖ḋ‖_1M`, N m/s.
+    pub const DIST_D1: f64 = 43.66672944707307;
+    /// `cert_dist_d2`: `‖d̈‖_1M`, N m/s².
+    pub const DIST_D2: f64 = 85.09517723674702;
+    /// The reference whose norms follow: `amp sin(omega t + phase)`.
+    pub const REFERENCE_AMP: [f64; 4] = [1.0, 0.5, 0.3, 1.0];
+    pub const REFERENCE_OMEGA: [f64; 4] = [1.0, 2.0, 3.0, 1.0];
+    pub const REFERENCE_PHASE: [f64; 4] = [0.0, 0.0, 0.0, 0.0];
+    /// Its `‖q̇_d‖_M`.
+    pub const REFERENCE_QD_DOT_M: f64 = 1.9519221295943134;
+    /// Its `‖q_d^(k)‖_1M`, k = 0..=4.
+    pub const REFERENCE_QD_1M: [f64; 5] = [2.4024673385967357, 3.9, 5.647471921303595, 14.1, 32.41947506247626];
+}
+
+/// The controller of 5 joints: `PendulumChain_n5` with its defaults.
+pub mod n5 {
+    /// `cert_M`: the diagonal of `M = diag(J_i)`, kg m².
+    pub const M: [f64; 5] = [0.103125, 0.1359375, 0.16875, 0.103125, 0.1359375];
+    /// `cert_D`: the diagonal of `D`, N m s/rad.
+    pub const D: [f64; 5] = [0.001, 0.001, 0.001, 0.001, 0.001];
+    /// `cert_k_g1`: `k_g1` of (7), N m/rad.
+    pub const K_G1: f64 = 121.26774205025065;
+    /// `cert_k_g2`: `k_g2` of (8), N m/rad².
+    pub const K_G2: f64 = 1494.867940183448;
+    /// `cert_dist_d1`: `‖ḋ‖_1M`, N m/s.
+    pub const DIST_D1: f64 = 55.665781073507674;
+    /// `cert_dist_d2`: `‖d̈‖_1M`, N m/s².
+    pub const DIST_D2: f64 = 119.7006577195337;
+    /// The reference whose norms follow: `amp sin(omega t + phase)`.
+    pub const REFERENCE_AMP: [f64; 5] = [1.0, 0.5, 0.3, 1.0, 0.5];
+    pub const REFERENCE_OMEGA: [f64; 5] = [1.0, 2.0, 3.0, 1.0, 2.0];
+    pub const REFERENCE_PHASE: [f64; 5] = [0.0, 0.0, 0.0, 0.0, 0.0];
+    /// Its `‖q̇_d‖_M`.
+    pub const REFERENCE_QD_DOT_M: f64 = 2.1931712199461306;
+    /// Its `‖q_d^(k)‖_1M`, k = 0..=4.
+    pub const REFERENCE_QD_1M: [f64; 5] = [2.6725792588252553, 4.9, 7.579682639554109, 18.1, 39.726473890830704];
 }
 
 /// The controller of 6 joints: `PendulumChain_n6` with its defaults.

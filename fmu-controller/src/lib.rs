@@ -313,6 +313,10 @@ pub struct RiseModel<const N: usize> {
 pub type RiseController = RiseModel<3>;
 /// Two joints (the TwoLinkArm's controller): modelIdentifier `RiseController_n2`.
 pub type RiseControllerN2 = RiseModel<2>;
+/// Four joints (a size of the FMI 3.0 [`RiseControllerStructural`]): `RiseController_n4`.
+pub type RiseControllerN4 = RiseModel<4>;
+/// Five joints (a size of the FMI 3.0 [`RiseControllerStructural`]): `RiseController_n5`.
+pub type RiseControllerN5 = RiseModel<5>;
 /// Six joints (PendulumChain_n6's controller): modelIdentifier `RiseController_n6`.
 pub type RiseControllerN6 = RiseModel<6>;
 
@@ -779,10 +783,40 @@ controller_fmu! {
     default_plant = "default plant PendulumChain_n2"
 }
 controller_fmu! {
+    /// Four joints (no FMI 2.0 archive; the FMI 3.0 `RiseController` with n = 4): `RiseController_n4`.
+    n4, "RiseController_n4", n = 4, cert = crate::cert_defaults_n::n4,
+    plant = "PendulumChain_n4 with its defaults (Table I's pendulums cycled)",
+    default_plant = "default plant PendulumChain_n4"
+}
+controller_fmu! {
+    /// Five joints (no FMI 2.0 archive; the FMI 3.0 `RiseController` with n = 5): `RiseController_n5`.
+    n5, "RiseController_n5", n = 5, cert = crate::cert_defaults_n::n5,
+    plant = "PendulumChain_n5 with its defaults (Table I's pendulums cycled)",
+    default_plant = "default plant PendulumChain_n5"
+}
+controller_fmu! {
     /// Six joints: `RiseController_n6` (Chain6Loop.ssp's controller of PendulumChain_n6).
     n6, "RiseController_n6", n = 6, cert = crate::cert_defaults_n::n6,
     plant = "PendulumChain_n6 with its defaults (Table I's pendulums cycled)",
     default_plant = "default plant PendulumChain_n6"
+}
+
+fmi_export::structural! {
+    /// The FMI 3.0 `RiseController`: one FMU for every declared size, the number of joints `n`
+    /// its structural parameter (default 3: [`RiseController`]'s variables, value references
+    /// and numbers; sizes 2..=6, each [`RiseModel<N>`] with its own `cert_*` defaults), every
+    /// per-joint variable an array of `n` elements.
+    pub enum RiseControllerStructural = "RiseController";
+    description = description();
+    params = ["n": "Number of joints" = n + 0];
+    default = 3;
+    sizes = {
+        2 => N2(RiseControllerN2),
+        3 => N3(RiseController),
+        4 => N4(RiseControllerN4),
+        5 => N5(RiseControllerN5),
+        6 => N6(RiseControllerN6),
+    }
 }
 
 pub use n3::{
@@ -815,10 +849,16 @@ pub type Exported = RiseController;
 // size's feature): a crate that links several model crates (the master's benchmark, a
 // certificate that uses the plant's physics) would otherwise carry two definitions of every
 // fmi2 symbol.
-#[cfg(feature = "export")]
+#[cfg(all(feature = "export", not(feature = "structural")))]
 fmi_export::export_fmi2!(Exported);
-#[cfg(feature = "export")]
+#[cfg(all(feature = "export", not(feature = "structural")))]
 fmi_export::export_fmi3!(Exported);
+// Feature `structural`: the FMI 3.0 `RiseController` with structural n (its archive is FMI 3.0
+// only; the FMI 2.0 `RiseController.fmu` is the default build's, n = 3).
+#[cfg(all(feature = "export", feature = "structural"))]
+fmi_export::export_fmi3!(RiseControllerStructural);
+#[cfg(all(feature = "structural", any(feature = "n2", feature = "n6")))]
+compile_error!("fmu-controller: feature structural exports RiseController (every n); drop n2 / n6");
 
 /// The equations, for documentation/index.html.
 pub const DOCUMENTATION_HTML: &str = r#"<h2>Control laws</h2>

@@ -43,7 +43,9 @@ struct ModelCrate {
     features: &'static str,
     /// The FMI versions of its archives: `"2,3"`, `"2"` (fmu-chain's fixed sizes: their FMI 3.0
     /// FMU is `PendulumChain` with structural n) or `"3"` (`PendulumChain`: FMI 2.0 has no
-    /// structural parameters). The sixth column of `fmu-pack models`.
+    /// structural parameters). The sixth column of `fmu-pack models`. Two rows may share a
+    /// modelIdentifier when their versions are disjoint (RiseController: `"2"` for the n = 3
+    /// build, `"3"` for the structural one); [`rows_are_distinct`] checks it.
     fmi: &'static str,
 }
 
@@ -58,13 +60,23 @@ const MODELS: &[ModelCrate] = &[
         features: "",
         fmi: "2,3",
     },
+    // RiseController: two rows, one modelIdentifier, disjoint FMI versions: the FMI 2.0
+    // archive is the n = 3 build, the FMI 3.0 one the structural build (n = 2..=6).
     ModelCrate {
         package: "fmu-controller",
         lib: "fmu_controller",
         id: "RiseController",
         describe: "describe-controller",
         features: "",
-        fmi: "2,3",
+        fmi: "2",
+    },
+    ModelCrate {
+        package: "fmu-controller",
+        lib: "fmu_controller",
+        id: "RiseController",
+        describe: "describe-controller",
+        features: "structural",
+        fmi: "3",
     },
     ModelCrate {
         package: "fmu-controller",
@@ -322,8 +334,27 @@ fn selected() -> Result<Vec<&'static ModelCrate>, String> {
     Ok(MODELS.iter().filter(|m| ids.contains(&m.id)).collect())
 }
 
+/// Every (modelIdentifier, FMI version) pair is one row of [`MODELS`]: two rows of one
+/// modelIdentifier must have disjoint `fmi` versions (each archive is built by one row).
+fn rows_are_distinct(models: &[ModelCrate]) -> Result<(), String> {
+    for (k, a) in models.iter().enumerate() {
+        for b in &models[k + 1..] {
+            let shared = a.fmi.split(',').find(|v| b.fmi.split(',').any(|w| w == *v));
+            if let (true, Some(v)) = (a.id == b.id, shared) {
+                return Err(format!(
+                    "fmu-pack's MODELS has two rows of {} with FMI version {v} (features `{}` and `{}`): \
+                     one archive per modelIdentifier and version",
+                    a.id, a.features, b.features
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn run(out: &Path, staging: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    rows_are_distinct(MODELS)?;
     let models = selected()?;
     let mut packed = Vec::new();
     for &m in models.iter().filter(|m| m.fmi.contains('2')) {
@@ -368,7 +399,7 @@ fn run(out: &Path, staging: &Path) -> Result<(), String> {
     // FMI 3.0, after the FMI 2.0 archives and the SSP are complete: every model whose folder
     // was staged (build-fmus.sh has warned about the others).
     let out3 = out.join("fmi3");
-    for &m in &models {
+    for &m in models.iter().filter(|m| m.fmi.contains('3')) {
         let dir = staging.join("fmi3").join(m.id);
         let path = out3.join(format!("{}.fmu", m.id));
         if dir.is_dir() {
@@ -803,17 +834,15 @@ fn write_ssp2(
                 fmi3::Causality::Output => "output",
                 other => return Err(format!("{element}.{name} has causality {other:?}")),
             };
-            let mut dims = String::new();
-            for d in &v.dimensions {
-                match d {
-                    fmi3::Dimension::Fixed(n) => {
-                        dims.push_str(&format!("<ssc:Dimension size=\"{n}\"/>"))
-                    }
-                    fmi3::Dimension::Variable(_) => {
-                        return Err(format!("{element}.{name}: a structural dimension"));
-                    }
-                }
-            }
+            // A structural dimension (the FMI 3.0 RiseController's `n`) is the structural
+            // parameter's start value: the size the component has unless the system sets it.
+            let shape = md
+                .resolved_shape(v)
+                .map_err(|e| format!("{element}.{name}: {e}"))?;
+            let dims: String = shape
+                .iter()
+                .map(|n| format!("<ssc:Dimension size=\"{n}\"/>"))
+                .collect();
             out.push_str(&format!(
                 "          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:{}/>{dims}</ssd:Connector>\n",
                 escape(name),
@@ -887,6 +916,24 @@ fn write_ssp2(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_rows_of_one_model_identifier_have_disjoint_fmi_versions() {
+        rows_are_distinct(MODELS).unwrap();
+        let row = |features, fmi| ModelCrate {
+            package: "fmu-controller",
+            lib: "fmu_controller",
+            id: "RiseController",
+            describe: "describe-controller",
+            features,
+            fmi,
+        };
+        let err = rows_are_distinct(&[row("", "2,3"), row("structural", "3")]).unwrap_err();
+        assert!(
+            err.contains("two rows of RiseController with FMI version 3"),
+            "{err}"
+        );
+    }
 
     #[test]
     fn binaries_are_checked_against_the_platform_table() {

@@ -4,6 +4,9 @@ Mode, first, since n is the first variable after time), simulates it in Co-Simul
 Exchange, and the arrays have n elements; the results equal the FMI 2.0 archives
 PendulumChain_n2 / _n6 (Co-Simulation bit for bit, Model Exchange under the same CVODE run to
 1e-12). A size the FMU does not declare and n set after initialisation are refused.
+The same for the FMI 3.0 RiseController (structural n, sizes 2..=6): with n = 2 and n = 6 its
+outputs equal the FMI 2.0 archives RiseController_n2 / _n6 bit for bit, in Co-Simulation and
+Model Exchange.
 
 fmpy sizes its records from the description's start values (n = 3), so the tests give
 simulate_fmu the description with n's start value set to the n they choose and the shapes
@@ -138,3 +141,56 @@ def test_a_size_not_declared_and_n_after_initialisation_are_refused(tmp_path):
         assert list(fmu.getUInt64([n_vr])) == [3]
     finally:
         fmu.freeInstance()
+
+
+def controller_archive() -> str:
+    path = FMU_DIR / "fmi3" / "RiseController.fmu"
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist: build it with scripts/build-fmus.sh", pytrace=False)
+    return str(path)
+
+
+def controller_description_for(n: int):
+    """The FMI 3.0 RiseController's description as an importer sees it after setting n."""
+    from fmpy import read_model_description
+
+    md = read_model_description(controller_archive())
+    params = [v for v in md.modelVariables if v.causality == "structuralParameter"]
+    assert [(v.name, v.start) for v in params] == [("n", "3")]
+    params[0].start = str(n)
+    arrays = 0
+    for v in md.modelVariables:
+        if v.dimensions:
+            v.shape = tuple(int(d.start) if d.start is not None else int(d.variable.start) for d in v.dimensions)
+            arrays += v.shape == (n,)
+    # Every per-joint variable follows n: q, qdot, q_d, qdot_d, u, e, s, z, ref_amp, ref_omega,
+    # ref_phase, K1, K2, K3, K_I, K_rho, cert_M, cert_D.
+    assert arrays == 18, arrays
+    return md
+
+
+@pytest.mark.parametrize("fmi_type", ["CoSimulation", "ModelExchange"])
+@pytest.mark.parametrize("n", [2, 6])
+def test_fmpy_sets_the_controllers_n_and_it_is_the_fmi2_archive_of_that_size(n, fmi_type):
+    from fmpy import simulate_fmu
+
+    q = [0.05 * (i + 1) * (-1) ** i for i in range(n)]
+    qdot = [-0.2 * (i + 1) for i in range(n)]
+    kw = dict(fmi_type=fmi_type, stop_time=STOP, output_interval=1e-3)
+    r3 = simulate_fmu(
+        controller_archive(),
+        model_description=controller_description_for(n),
+        start_values={"n": n, "q": q, "qdot": qdot},
+        **kw,
+    )
+    for name in ("u", "e", "s", "z"):
+        assert r3[name].shape == (len(r3), n), (name, r3[name].shape)
+    start2 = {f"q[{i + 1}]": x for i, x in enumerate(q)}
+    start2.update({f"qdot[{i + 1}]": x for i, x in enumerate(qdot)})
+    r2 = simulate_fmu(str(_fmu_path(f"RiseController_n{n}.fmu")), start_values=start2, **kw)
+    assert np.array_equal(r2["time"], r3["time"])
+    for name in ("u", "e", "s", "z"):
+        fmi2 = np.column_stack([r2[f"{name}[{i + 1}]"] for i in range(n)])
+        assert np.array_equal(fmi2, r3[name]), name
+    # The integrator ran and every joint has its own reference: not a comparison of zeros.
+    assert np.all(np.abs(r3["z"][-1]) > 1e-6)

@@ -1,6 +1,6 @@
 //! Writes `fmu-controller/src/cert_defaults.rs` to stdout (see `certificate::defaults`):
 //! `cargo run -p certificate --bin cert-defaults > fmu-controller/src/cert_defaults.rs`;
-//! with `--chains`, `fmu-controller/src/cert_defaults_n.rs` (the controllers of 2 and 6 joints):
+//! with `--chains`, `fmu-controller/src/cert_defaults_n.rs` (the controllers of 2, 4, 5 and 6 joints):
 //! `cargo run -p certificate --bin cert-defaults -- --chains > fmu-controller/src/cert_defaults_n.rs`.
 
 fn main() {
@@ -11,6 +11,8 @@ fn main() {
             "{}",
             chains_rust_source(
                 &chain_controller_defaults::<2>(),
+                &chain_controller_defaults::<4>(),
+                &chain_controller_defaults::<5>(),
                 &chain_controller_defaults::<6>()
             )
         ),
