@@ -10,7 +10,8 @@
 //! to the same bits; `fmu-controller/tests/cert_defaults.rs` compares it with
 //! [`rust_source`] of a fresh computation, character for character.
 //!
-//! The controllers of other sizes (n = 2, 6: `RiseController_n2`, `RiseController_n6`) take
+//! The controllers of other sizes (n = 2, 6: `RiseController_n2`, `RiseController_n6`; n = 4,
+//! 5: sizes of the FMI 3.0 RiseController with structural n) take
 //! the constants of `PendulumChain_n<N>` with its defaults (Table I's pendulums, disturbances
 //! and the paper's reference cycled over the joints: [`chain_controller_defaults`]), written
 //! by `cert-defaults --chains` into `fmu-controller/src/cert_defaults_n.rs`
