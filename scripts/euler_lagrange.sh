@@ -28,6 +28,8 @@
 # Any sweep row whose status is not `ok` (except a random candidate's of step 5, which only takes
 # that candidate out of the search), and any failed command, stops the script non-zero.
 #
+# A run from an empty WORK_DIR takes about 6.5 minutes on a shared 2-core machine (the builds
+# aside); it is deterministic: a second run writes the same doc and plots byte for byte.
 # Usage: scripts/euler_lagrange.sh [WORK_DIR]   (default: target/euler-lagrange)
 # Environment: EL_FMU_DIR (the archives, default target/fmu; built there unless EL_NO_BUILD=1),
 #   EL_ARM_SAMPLES (default 1000), EL_CHAIN_SAMPLES (default 40),
