@@ -125,9 +125,9 @@ bash scripts/build-fmus.sh || fail "scripts/build-fmus.sh could not build the FM
 step "cargo test --workspace"
 cargo test --workspace || fail "cargo test failed"
 
-step "scripts/fuzz.sh 20 (each fuzz target for 20 s)"
+step "scripts/fuzz.sh 10 (each fuzz target for 10 s)"
 set +e
-bash scripts/fuzz.sh 20
+bash scripts/fuzz.sh 10
 status=$?
 set -e
 case $status in

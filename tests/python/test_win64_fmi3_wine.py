@@ -341,8 +341,18 @@ class Fmu3:
         v = self.variables.get(name)
         assert v is not None, f"{self.id} has no variable {name}"
         assert v.tag == "Float64", f"{self.id}.{name} is a <{v.tag}>, not <Float64>"
-        dims = [int(d.get("start")) for d in v.findall("Dimension") if d.get("start") is not None]
-        assert len(dims) == len(v.findall("Dimension")), f"{self.id}.{name}: a <Dimension> without start"
+        # A Dimension has a start, or names a structural parameter by value reference
+        # (the structural RiseController's `n`): then its size is that parameter's start.
+        by_vr = {u.get("valueReference"): u for u in self.variables.values()}
+        dims = []
+        for d in v.findall("Dimension"):
+            if d.get("start") is not None:
+                dims.append(int(d.get("start")))
+            else:
+                p = by_vr.get(d.get("valueReference"))
+                assert p is not None and p.get("causality") == "structuralParameter", \
+                    f"{self.id}.{name}: a <Dimension> with neither start nor a structural parameter"
+                dims.append(int(p.get("start")))
         assert dims == ([] if dimension is None else [dimension]), f"{self.id}.{name}: dimensions {dims}"
         return v.get("valueReference")
 
