@@ -95,3 +95,75 @@ fn refusals_name_the_column() {
     );
     assert_eq!(cli::code(&o), 3);
 }
+
+/// The master copies a recorded output from the exchange that just read it, rather than
+/// reading it again, unless an input it depends on was set after that read. Three Inputs
+/// FMUs in a row, `a.x -> b.u` and `b.y -> c.u`, with `y = u` (direct feedthrough) and
+/// `x += u h`: with Jacobi (every get, then every set), `b.y` read by the exchange is the
+/// value before `b.u` was set, so the row must read `b.y` again; with Gauss–Seidel the
+/// exchange reads `b.y` after setting `b.u`. Either way `b.y` in a row equals `a.x` in it.
+#[test]
+fn a_recorded_output_is_read_after_the_inputs_it_depends_on() {
+    let dir = tempfile::tempdir().unwrap();
+    support::inputs_fmu(dir.path());
+    let ssd = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="Row">
+  <ssd:System name="Row">
+    <ssd:Elements>
+      <ssd:Component name="a" source="Inputs.fmu"/>
+      <ssd:Component name="b" source="Inputs.fmu"/>
+      <ssd:Component name="c" source="Inputs.fmu"/>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="a" startConnector="x" endElement="b" endConnector="u"/>
+      <ssd:Connection startElement="b" startConnector="y" endElement="c" endConnector="u"/>
+    </ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>
+"#;
+    std::fs::write(dir.path().join("row.ssd"), ssd).unwrap();
+    std::fs::write(dir.path().join("in.csv"), "time,a.u\n0,1\n1,1\n").unwrap();
+    for algorithm in ["gauss-seidel", "jacobi"] {
+        let out = format!("{algorithm}.csv");
+        let o = cli::rise_cosim(
+            &[
+                "simulate",
+                "row.ssd",
+                "--input",
+                "in.csv",
+                "--algorithm",
+                algorithm,
+                "--columns",
+                "a.x,b.y,c.y",
+                "--log-fmi-calls",
+                "--output",
+                &out,
+                "--quiet",
+            ],
+            dir.path(),
+        );
+        assert_eq!(cli::code(&o), 0, "{}", cli::stderr(&o));
+        let text = std::fs::read_to_string(dir.path().join(&out)).unwrap();
+        let rows: Vec<Vec<f64>> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), 11, "{algorithm}");
+        for (k, row) in rows.iter().enumerate() {
+            assert_eq!(row[2].to_bits(), row[1].to_bits(), "{algorithm} row {k}: b.y = a.x");
+        }
+        assert!(rows[10][1] > 0.9, "{algorithm}: a.x grows: {:?}", rows[10]);
+        // Gauss–Seidel: b.y comes from the exchange's own read, so per step b is read
+        // once (for c.u); Jacobi reads it again for the row.
+        let b_gets = cli::stderr(&o)
+            .lines()
+            .filter(|l| l.starts_with("[b] fmi2GetReal("))
+            .count();
+        let per_step = if algorithm == "jacobi" { 2 } else { 1 };
+        assert!(
+            b_gets >= 10 * per_step && b_gets <= 10 * per_step + 4,
+            "{algorithm}: {b_gets} fmi2GetReal calls of b"
+        );
+    }
+}

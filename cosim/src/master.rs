@@ -378,7 +378,14 @@ impl Master {
             },
         };
         let transfers = plan::transfers(system, &levels);
-        let (records, names, string_columns) = plan::records(system, columns);
+        let (mut records, names, string_columns) = plan::records(system, columns);
+        plan::share_transfers(
+            system,
+            columns,
+            &mut records,
+            &transfers,
+            options.algorithm == Algorithm::Jacobi,
+        );
         let mut row = vec![0.0; names.len() + 1];
         for &j in &string_columns {
             row[j + 1] = f64::NAN;
@@ -567,7 +574,7 @@ impl Master {
     ) -> Result<(u64, Option<EndedByFmu>), Error> {
         self.check_step_sizes(experiment)?;
         self.initialize(experiment, bindings)?;
-        self.record(experiment.start_time(), sink, rows)?;
+        self.record(experiment.start_time(), true, sink, rows)?;
         let n = experiment.steps();
         for k in 0..n {
             let (t, t_next) = (experiment.time(k), experiment.time(k + 1));
@@ -586,7 +593,7 @@ impl Master {
                 // its outputs may be read. So no exchange: the last row holds every
                 // output after the step and the inputs held over it.
                 if end.time > t {
-                    self.record(end.time, sink, rows)?;
+                    self.record(end.time, false, sink, rows)?;
                 }
                 progress(k + 1, n);
                 self.terminate_all(end.time)?;
@@ -596,7 +603,7 @@ impl Master {
             if self.workers {
                 self.flush_workers().map_err(sim(Some(t_next)))?;
             }
-            self.record(t_next, sink, rows)?;
+            self.record(t_next, true, sink, rows)?;
             if k & 0xff == 0xff {
                 progress(k + 1, n);
             }
@@ -812,12 +819,25 @@ impl Master {
         Ok(())
     }
 
-    /// Reads the recorded columns into the row and hands it to the sink.
-    fn record(&mut self, time: f64, sink: &mut dyn RowSink, rows: &mut u64) -> Result<(), Error> {
+    /// Reads the recorded columns into the row and hands it to the sink; `after_exchange`:
+    /// right after [`Master::exchange`], whose buffers then hold the values it read.
+    fn record(
+        &mut self,
+        time: f64,
+        after_exchange: bool,
+        sink: &mut dyn RowSink,
+        rows: &mut u64,
+    ) -> Result<(), Error> {
         self.row[0] = time;
         for g in &mut self.records {
-            g.read(&mut self.instances, &mut self.row, &mut self.strings)
-                .map_err(sim(Some(time)))?;
+            g.read(
+                &mut self.instances,
+                &self.transfers,
+                after_exchange,
+                &mut self.row,
+                &mut self.strings,
+            )
+            .map_err(sim(Some(time)))?;
         }
         let written = if self.string_columns.is_empty() {
             sink.row(&self.row)

@@ -7,6 +7,7 @@ use model_description::BaseType;
 
 use crate::fmi2::FmiError;
 use crate::isolate::Slave;
+use crate::order;
 use crate::system::{System, VarRef};
 
 /// Values of one base type, as an FMI call reads or writes them.
@@ -170,6 +171,12 @@ pub(crate) struct RecordGroup {
     /// For Reals whose places are one contiguous run: the first, so values go straight
     /// into the row.
     direct: Option<usize>,
+    /// For Reals that an exchange has just read, every one of them: per value, the
+    /// transfer and the index in its buffer ([`share_transfers`]). Right after an
+    /// exchange the row takes them from there, with no `fmi2GetReal` of its own.
+    shared: Option<Vec<(usize, usize)>>,
+    /// When `shared` is one run `k, k+1, ..` of one transfer `i`'s buffer: `(i, k)`.
+    shared_run: Option<(usize, usize)>,
     buffer: Buffer,
 }
 
@@ -204,6 +211,8 @@ pub(crate) fn records(
                         vrs: Vec::new(),
                         places: Vec::new(),
                         direct: None,
+                        shared: None,
+                        shared_run: None,
                         buffer: Buffer::Real(Vec::new()),
                     },
                 ));
@@ -229,6 +238,60 @@ pub(crate) fn records(
     (groups, names, string_columns)
 }
 
+/// Lets every Real record group whose values an exchange reads take them from the
+/// exchange's buffers ([`RecordGroup::read`] with `after_exchange`). A transfer's buffer
+/// still holds its source's current output at the end of the exchange unless an input
+/// that output depends on (ModelStructure, as [`order::output_dependencies`] reads it:
+/// every input when nothing is declared) is set after the transfer's get: with
+/// Gauss–Seidel (each transfer gets, then sets) by this or a later transfer, with Jacobi
+/// (every get, then every set) by any. Such a value, and any not read by an exchange, the
+/// group reads from the FMU itself.
+pub(crate) fn share_transfers(
+    system: &System,
+    columns: &[VarRef],
+    records: &mut [RecordGroup],
+    transfers: &[Transfer],
+    jacobi: bool,
+) {
+    let fresh = |i: usize, output: VarRef| {
+        let inputs: Vec<u32> = order::output_dependencies(system, output)
+            .into_iter()
+            .map(|v| system.variable(v).value_reference)
+            .collect();
+        let later = if jacobi { 0 } else { i };
+        !transfers[later..]
+            .iter()
+            .any(|t| t.dst == output.component && t.dst_vrs.iter().any(|vr| inputs.contains(vr)))
+    };
+    for g in records.iter_mut() {
+        if !matches!(g.buffer, Buffer::Real(_)) {
+            continue;
+        }
+        let found: Option<Vec<(usize, usize)>> = g
+            .places
+            .iter()
+            .zip(&g.vrs)
+            .map(|(&place, vr)| {
+                let output = columns[place - 1];
+                transfers.iter().enumerate().find_map(|(i, t)| {
+                    let real = matches!(t.buffer, Buffer::Real(_));
+                    let k = t.src_vrs.iter().position(|v| v == vr)?;
+                    (real && t.src == g.component && fresh(i, output)).then_some((i, k))
+                })
+            })
+            .collect();
+        g.shared_run = found.as_ref().and_then(|f| {
+            let &(i, k) = f.first()?;
+            let run = f
+                .iter()
+                .enumerate()
+                .all(|(j, &(ij, kj))| ij == i && kj == k + j);
+            run.then_some((i, k))
+        });
+        g.shared = found;
+    }
+}
+
 fn type_rank(kind: BaseType) -> u8 {
     match kind {
         BaseType::Real => 0,
@@ -241,12 +304,34 @@ fn type_rank(kind: BaseType) -> u8 {
 impl RecordGroup {
     /// Reads this group's values into `row` (numbers; Integers and Booleans as exact
     /// `f64`, Booleans as 0 and 1) or `strings`.
+    ///
+    /// `after_exchange`: an exchange ([`Transfer::get`] of every transfer) has just run, so
+    /// that a group [`share_transfers`] found in the transfers' buffers is copied from them.
     pub fn read(
         &mut self,
         instances: &mut [Slave],
+        transfers: &[Transfer],
+        after_exchange: bool,
         row: &mut [f64],
         strings: &mut [String],
     ) -> Result<(), FmiError> {
+        if let (true, Some(shared)) = (after_exchange, &self.shared) {
+            // One run of one transfer's buffer into one run of the row (the usual case:
+            // an array output, recorded whole): a single copy.
+            if let (Some(start), Some((i, k))) = (self.direct, self.shared_run)
+                && let Buffer::Real(v) = &transfers[i].buffer
+            {
+                let n = shared.len();
+                row[start..start + n].copy_from_slice(&v[k..k + n]);
+                return Ok(());
+            }
+            for (&p, &(i, k)) in self.places.iter().zip(shared) {
+                if let Buffer::Real(v) = &transfers[i].buffer {
+                    row[p] = v[k];
+                }
+            }
+            return Ok(());
+        }
         let inst = &mut instances[self.component];
         if let (Some(start), Buffer::Real(_)) = (self.direct, &self.buffer) {
             let end = start + self.vrs.len();
