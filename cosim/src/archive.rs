@@ -1112,9 +1112,6 @@ fn write_entries<R: Read + io::Seek>(
             entry: planned.name.clone(),
             reason,
         };
-        let mut entry = zip
-            .by_index(planned.index)
-            .map_err(|e| corrupt(e.to_string()))?;
         // create_new: never follow or overwrite anything already there.
         let mut out = OpenOptions::new()
             .write(true)
@@ -1123,15 +1120,9 @@ fn write_entries<R: Read + io::Seek>(
             .open(&target)
             .map_err(io_error("create", &target))?;
         let mut written: u64 = 0;
-        loop {
-            let n = match entry.read(&mut buffer) {
-                Ok(0) => break,
-                Ok(n) => n,
-                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
-                Err(e) => return Err(corrupt(e.to_string())),
-            };
-            written += n as u64;
-            total += n as u64;
+        let mut sink = |chunk: &[u8]| -> Result<(), Error> {
+            written += chunk.len() as u64;
+            total += chunk.len() as u64;
             if written > planned.declared_size {
                 return Err(Error::EntryLargerThanDeclared {
                     archive: archive.to_path_buf(),
@@ -1146,16 +1137,201 @@ fn write_entries<R: Read + io::Seek>(
                     limit: max_total_size,
                 });
             }
-            out.write_all(&buffer[..n])
-                .map_err(io_error("write", &target))?;
+            out.write_all(chunk).map_err(io_error("write", &target))
+        };
+        let deflated = zip
+            .by_index_raw(planned.index)
+            .map_err(|e| corrupt(e.to_string()))?
+            .compression()
+            == zip::CompressionMethod::Deflated;
+        if deflated {
+            let mut raw = zip
+                .by_index_raw(planned.index)
+                .map_err(|e| corrupt(e.to_string()))?;
+            let crc = raw.crc32();
+            inflate(&mut raw, &mut buffer, crc, &mut sink).map_err(|p| match p {
+                InflateProblem::Sink(e) => e,
+                InflateProblem::Data(reason) => corrupt(reason),
+            })?;
+        } else {
+            let mut entry = zip
+                .by_index(planned.index)
+                .map_err(|e| corrupt(e.to_string()))?;
+            loop {
+                let n = match entry.read(&mut buffer) {
+                    Ok(0) => break,
+                    Ok(n) => n,
+                    Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                    Err(e) => return Err(corrupt(e.to_string())),
+                };
+                sink(&buffer[..n])?;
+            }
         }
     }
     Ok(())
 }
 
+/// Inflates one deflated entry, read raw from `raw`, chunk by chunk into `sink` (which
+/// counts and bounds the sizes), and checks the declared CRC-32 at the end: as the zip
+/// reader does, but with zlib-rs rather than the zip crate's miniz_oxide: a cold start of
+/// the paper's loop (inflating both binaries) took ~3 ms less CPU (docs/benchmarks.md).
+/// A `sink` error is passed through
+/// untouched; a problem of the data is `Err(reason)` for [`Error::CorruptEntry`].
+fn inflate(
+    raw: &mut impl Read,
+    buffer: &mut [u8],
+    crc: u32,
+    sink: &mut impl FnMut(&[u8]) -> Result<(), Error>,
+) -> Result<(), InflateProblem> {
+    let mut stream = zlib_rs::Inflate::new(false, 15);
+    let mut input = vec![0u8; 64 * 1024];
+    let (mut start, mut end) = (0usize, 0usize);
+    let mut hasher = crc32fast::Hasher::new();
+    let mut at_eof = false;
+    loop {
+        if start == end && !at_eof {
+            end = match raw.read(&mut input) {
+                Ok(n) => n,
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(InflateProblem::Data(e.to_string())),
+            };
+            start = 0;
+            at_eof = end == 0;
+        }
+        let (in_before, out_before) = (stream.total_in(), stream.total_out());
+        let flush = if at_eof {
+            zlib_rs::InflateFlush::Finish
+        } else {
+            zlib_rs::InflateFlush::NoFlush
+        };
+        let status = stream
+            .decompress(&input[start..end], buffer, flush)
+            .map_err(|e| InflateProblem::Data(format!("invalid deflate data: {}", e.as_str())))?;
+        let used = usize::try_from(stream.total_in() - in_before).unwrap_or(usize::MAX);
+        let made = usize::try_from(stream.total_out() - out_before).unwrap_or(usize::MAX);
+        start += used.min(end - start);
+        hasher.update(&buffer[..made]);
+        sink(&buffer[..made]).map_err(InflateProblem::Sink)?;
+        if status == zlib_rs::Status::StreamEnd {
+            break;
+        }
+        // No progress with input left (or none to come) and room for output: the data
+        // is cut short (or never ends its last block).
+        if used == 0 && made == 0 && (at_eof || start < end) {
+            return Err(InflateProblem::Data(
+                "the deflate data ends before its last block".to_owned(),
+            ));
+        }
+    }
+    if hasher.finalize() != crc {
+        return Err(InflateProblem::Data("invalid checksum".to_owned()));
+    }
+    Ok(())
+}
+
+/// Why [`inflate`] stopped: the sink's error, or the data's problem.
+enum InflateProblem {
+    Sink(Error),
+    Data(String),
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `data` as a raw deflate stream (no zlib header), as a zip entry holds it.
+    fn deflated(data: &[u8]) -> Vec<u8> {
+        let mut out = vec![0u8; data.len() + 1024];
+        let config = zlib_rs::DeflateConfig {
+            window_bits: -15,
+            ..Default::default()
+        };
+        let (packed, code) = zlib_rs::compress_slice(&mut out, data, config);
+        assert_eq!(code, zlib_rs::ReturnCode::Ok);
+        packed.to_vec()
+    }
+
+    /// Runs [`inflate`] over `packed` (read 1000 bytes at a time) with a 4 kB buffer; the
+    /// bytes it handed out, or the reason it stopped.
+    fn run_inflate(packed: &[u8], crc: u32) -> Result<Vec<u8>, String> {
+        struct Slow<'a>(&'a [u8]);
+        impl Read for Slow<'_> {
+            fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+                let n = buf.len().min(1000).min(self.0.len());
+                buf[..n].copy_from_slice(&self.0[..n]);
+                self.0 = &self.0[n..];
+                Ok(n)
+            }
+        }
+        let mut out = Vec::new();
+        let mut buffer = vec![0u8; 4096];
+        let mut sink = |chunk: &[u8]| -> Result<(), Error> {
+            out.extend_from_slice(chunk);
+            Ok(())
+        };
+        match inflate(&mut Slow(packed), &mut buffer, crc, &mut sink) {
+            Ok(()) => Ok(out),
+            Err(InflateProblem::Data(reason)) => Err(reason),
+            Err(InflateProblem::Sink(e)) => Err(format!("sink: {e}")),
+        }
+    }
+
+    #[test]
+    fn inflate_gives_the_data_back_and_checks_its_crc() {
+        let data: Vec<u8> = (0..300_000u32)
+            .flat_map(|i| (i % 977).to_le_bytes())
+            .collect();
+        let packed = deflated(&data);
+        assert!(packed.len() < data.len() / 2);
+        let crc = crc32fast::hash(&data);
+        assert_eq!(run_inflate(&packed, crc).as_deref(), Ok(&data[..]));
+        assert_eq!(
+            run_inflate(&packed, crc ^ 1).unwrap_err(),
+            "invalid checksum",
+            "a wrong CRC-32 is refused"
+        );
+        assert!(
+            run_inflate(&deflated(b""), crc32fast::hash(b""))
+                .unwrap()
+                .is_empty()
+        );
+    }
+
+    #[test]
+    fn inflate_refuses_a_cut_or_garbled_stream() {
+        let data: Vec<u8> = (0..50_000u32).flat_map(|i| (i * 7).to_le_bytes()).collect();
+        let packed = deflated(&data);
+        let crc = crc32fast::hash(&data);
+        let cut = run_inflate(&packed[..packed.len() / 2], crc).unwrap_err();
+        assert_eq!(cut, "the deflate data ends before its last block");
+        let mut garbled = packed.clone();
+        for b in &mut garbled[10..40] {
+            *b ^= 0xa5;
+        }
+        let reason = run_inflate(&garbled, crc).unwrap_err();
+        assert!(
+            reason.starts_with("invalid deflate data") || reason == "invalid checksum",
+            "{reason}"
+        );
+    }
+
+    #[test]
+    fn inflate_passes_the_sinks_error_through() {
+        let packed = deflated(&[1u8; 10_000]);
+        let mut buffer = vec![0u8; 1024];
+        let mut sink = |_: &[u8]| -> Result<(), Error> {
+            Err(Error::TooLarge {
+                archive: PathBuf::from("a.fmu"),
+                entry: "big".to_owned(),
+                limit: 1,
+            })
+        };
+        let outcome = inflate(&mut &packed[..], &mut buffer, 0, &mut sink);
+        assert!(matches!(
+            outcome,
+            Err(InflateProblem::Sink(Error::TooLarge { .. }))
+        ));
+    }
 
     /// A classic end record declaring `on_disk` / `total` entries, with a comment.
     fn eocd(on_disk: u16, total: u16, cd_offset: u32, comment: &[u8]) -> Vec<u8> {
