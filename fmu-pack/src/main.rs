@@ -445,9 +445,17 @@ fn run(out: &Path, staging: &Path) -> Result<(), String> {
     Ok(())
 }
 
-fn options() -> SimpleFileOptions {
+/// Entry options: deflated, but an FMU inside an SSP is stored as it is: it is a zip
+/// already (deflating it again saves 0.4 %), and an importer would inflate all of it to
+/// reach the files inside, which is most of a cold start (docs/benchmarks.md).
+fn options(name: &str) -> SimpleFileOptions {
+    let method = if name.ends_with(".fmu") {
+        zip::CompressionMethod::Stored
+    } else {
+        zip::CompressionMethod::Deflated
+    };
     SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
+        .compression_method(method)
         .last_modified_time(zip::DateTime::default())
         .unix_permissions(0o644)
 }
@@ -458,7 +466,7 @@ fn zip_file(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
     let file = std::fs::File::create(&tmp).map_err(|e| err(&e))?;
     let mut zip = zip::ZipWriter::new(file);
     for (name, data) in entries {
-        zip.start_file(name.as_str(), options())
+        zip.start_file(name.as_str(), options(name))
             .map_err(|e| err(&e))?;
         zip.write_all(data).map_err(|e| err(&e))?;
     }
