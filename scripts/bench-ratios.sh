@@ -32,7 +32,9 @@ cli="${CARGO_TARGET_DIR:-$root/target}/release/rise-cosim"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 step() { printf '\n==> %s\n' "$*" >&2; }
-now() { date +%s.%N; }
+# Timed with Bash's own clock, $EPOCHREALTIME, read with no process started (a `date` or
+# a subshell would add its own start-up to our side only: the floor is timed inside its
+# process).
 load() { cut -d' ' -f1-3 /proc/loadavg; }
 
 load_before="$(load)"
@@ -62,15 +64,17 @@ export COSIM_CACHE_DIR="$work/cache"
 for ((rep = 1; rep <= reps; rep++)); do
     step "[$rep/$reps] floor, warm process, cold process, 2 floors side by side, sweep --jobs 2"
     echo "floor1 $(floor 1)" >>"$work/results.txt"
-    t0="$(now)"; "${sim[@]}" -o "$work/warm.csv"; t1="$(now)"
+    # Each timed run writes a new file, as a first run does (not the truncation of the last one's).
+    rm -f "$work/warm.csv" "$work/cold.csv" "$work/sweep.csv"
+    t0=$EPOCHREALTIME; "${sim[@]}" -o "$work/warm.csv"; t1=$EPOCHREALTIME
     echo "warm $(echo "$t1 - $t0" | bc -l)" >>"$work/results.txt"
     echo "floor1 $(floor 1)" >>"$work/results.txt"
     rm -rf "$work/cold-cache"
-    t0="$(now)"; COSIM_CACHE_DIR="$work/cold-cache" "${sim[@]}" -o "$work/cold.csv"; t1="$(now)"
+    t0=$EPOCHREALTIME; COSIM_CACHE_DIR="$work/cold-cache" "${sim[@]}" -o "$work/cold.csv"; t1=$EPOCHREALTIME
     echo "cold $(echo "$t1 - $t0" | bc -l)" >>"$work/results.txt"
     floor "$half" >"$work/f1" & floor "$half" >"$work/f2" & wait
     echo "floor2 $(sort -g "$work/f1" "$work/f2" | tail -n 1)" >>"$work/results.txt"
-    t0="$(now)"; "$cli" sweep "$work/sweep.toml" --output "$work/sweep.csv" --jobs 2 -q; t1="$(now)"
+    t0=$EPOCHREALTIME; "$cli" sweep "$work/sweep.toml" --output "$work/sweep.csv" --jobs 2 -q; t1=$EPOCHREALTIME
     echo "sweep $(echo "$t1 - $t0" | bc -l)" >>"$work/results.txt"
 done
 cmp -s "$work/warm.csv" "$work/cold.csv" || { echo "bench-ratios.sh: warm and cold CSVs differ" >&2; exit 1; }
