@@ -644,7 +644,7 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
     // that should not wait for two FMUs to be extracted.
     let scenario = a.scenario.as_deref().map(scenarios::find).transpose()?;
     let (stop_flag, stop_signal) = install_signal_handlers();
-    let system = System::load(&a.system)?;
+    let system = settings::load_system(&a.system, &a.set)?;
     let bindings = settings::parameter_bindings(&system, scenario, &a.parameters, &a.set)?;
     let start = a
         .start_time

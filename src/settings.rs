@@ -6,6 +6,8 @@
 //! scenario "except for" that value; a file named on the command line is more specific than
 //! a scenario, and a single `--set` more specific still.
 
+use std::path::Path;
+
 use cosim::Error;
 use cosim::system::{Binding, System};
 
@@ -29,4 +31,18 @@ pub fn parameter_bindings(
         bindings.push(system.setting(&format!("--set {s}"), s)?);
     }
     Ok(bindings)
+}
+
+/// Loads the system of a run: a `--set` of an FMI 3.0 structural parameter (`plant.n=6`)
+/// sizes that component's arrays before anything else resolves against them, so the system
+/// is loaded again with those values ([`System::load_with`]) when there are any.
+pub fn load_system(path: &Path, sets: &[String]) -> Result<System, Error> {
+    let system = System::load(path)?;
+    let structural =
+        system.structural_settings(sets.iter().map(|s| (format!("--set {s}"), s.as_str())))?;
+    if structural.is_empty() {
+        return Ok(system);
+    }
+    drop(system);
+    System::load_with(path, &structural)
 }

@@ -67,6 +67,28 @@ pub fn load(spec: &Spec, spec_file: &Path) -> Result<SweepSystem, SetupError> {
         .transpose()
         .map_err(|e| SetupError::Scenario(format!("{}: {e}", spec_file.display())))?;
     let system = System::load(&spec.system).map_err(SetupError::Engine)?;
+    // A `[set]` of an FMI 3.0 structural parameter (`plant.n = 6`) sizes that component's
+    // arrays for every run: the system is loaded again with it (a grid over one is refused
+    // per run, since the columns would change).
+    let sets: Vec<(String, String)> = spec
+        .set
+        .iter()
+        .map(|e| {
+            (
+                format!("{}:{} [set]", spec_file.display(), e.line),
+                format!("{}={}", e.name, e.value.text()),
+            )
+        })
+        .collect();
+    let structural = system
+        .structural_settings(sets.iter().map(|(o, a)| (o.clone(), a.as_str())))
+        .map_err(SetupError::Engine)?;
+    let system = if structural.is_empty() {
+        system
+    } else {
+        drop(system);
+        System::load_with(&spec.system, &structural).map_err(SetupError::Engine)?
+    };
     let baseline = match scenario {
         Some(s) => Baseline {
             bindings: s.bindings(&system).map_err(SetupError::Engine)?,

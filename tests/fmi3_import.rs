@@ -771,26 +771,31 @@ fn optional_functions_follow_the_capability_flags() {
 }
 
 /// The FMI 3.0 PendulumChain with structural n: rise-cosim runs it with the default n = 3,
-/// the arrays sized by n's start value, and gives PendulumChain_n3's CSV byte for byte;
-/// setting n to another value is refused naming the structural parameter (the flat view's
-/// arrays are sized when the FMU is opened), while its start value is accepted.
+/// the arrays sized by n's start value, and gives PendulumChain_n3's CSV byte for byte; with
+/// `--set PendulumChain.n=6` the arrays are sized by 6 when the system is loaded (FMI 3.0 sets
+/// structural parameters before initialisation) and the CSV is PendulumChain_n6's byte for
+/// byte; a size the FMU does not have is its own refusal, naming the instance and `n`.
 #[test]
-fn the_structural_chain_runs_with_its_default_n_and_refuses_another() {
+fn the_structural_chain_runs_at_the_n_it_is_given() {
     let dir = scratch("structural");
     let args = ["--stop-time", "0.5"];
     // The same columns under the instance's name (the modelIdentifier).
-    let fmi2 = String::from_utf8(simulate(
-        &project_fmus::fmu_path("PendulumChain_n3"),
-        &dir.join("n3.csv"),
-        &args,
-    ))
-    .expect("UTF-8")
-    .replace("PendulumChain_n3.", "PendulumChain.")
-    .into_bytes();
+    let fmi2 = |n: usize| {
+        let id = format!("PendulumChain_n{n}");
+        String::from_utf8(simulate(
+            &project_fmus::fmu_path(&id),
+            &dir.join(format!("n{n}.csv")),
+            &args,
+        ))
+        .expect("UTF-8")
+        .replace(&format!("{id}."), "PendulumChain.")
+        .into_bytes()
+    };
     let structural = project_fmus::fmu3_path("PendulumChain");
     let fmi3 = simulate(&structural, &dir.join("s.csv"), &args);
+    let n3 = fmi2(3);
     assert_same_bytes(
-        &fmi2,
+        &n3,
         &fmi3,
         "PendulumChain (default n) against PendulumChain_n3",
     );
@@ -799,14 +804,20 @@ fn the_structural_chain_runs_with_its_default_n_and_refuses_another() {
         &dir.join("s3.csv"),
         &["--stop-time", "0.5", "--set", "PendulumChain.n=3"],
     );
-    assert_same_bytes(&fmi2, &same, "PendulumChain with n = 3 set");
-    let out = dir.join("s6.csv");
+    assert_same_bytes(&n3, &same, "PendulumChain with n = 3 set");
+    let six = simulate(
+        &structural,
+        &dir.join("s6.csv"),
+        &["--stop-time", "0.5", "--set", "PendulumChain.n=6"],
+    );
+    assert_same_bytes(&fmi2(6), &six, "PendulumChain with n = 6 set");
+    let out = dir.join("s11.csv");
     let o = cli::rise_cosim(
         &[
             "simulate".to_owned(),
             structural.display().to_string(),
             "--set".to_owned(),
-            "PendulumChain.n=6".to_owned(),
+            "PendulumChain.n=11".to_owned(),
             "-o".to_owned(),
             out.display().to_string(),
         ],
@@ -815,9 +826,9 @@ fn the_structural_chain_runs_with_its_default_n_and_refuses_another() {
     let e = cli::stderr(&o);
     assert_eq!(cli::code(&o), 3, "{e}");
     assert!(
-        e.contains("`n` = 6 refused")
-            && e.contains("structural parameter")
-            && e.contains("stays 3"),
+        e.contains("instance `PendulumChain`")
+            && e.contains("`n` = 11")
+            && e.contains("declared sizes 2..=10"),
         "{e}"
     );
     let _ = std::fs::remove_dir_all(&dir);

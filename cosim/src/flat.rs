@@ -25,6 +25,8 @@
 
 use model_description::{self as md2, fmi3};
 
+use crate::fmi3::Instance;
+
 /// The most scalars one FMU may have here (a hostile `<Dimension start>` cannot exhaust
 /// memory).
 pub const MAX_ELEMENTS: usize = 1 << 22;
@@ -51,8 +53,14 @@ pub struct Flat {
     pub description: md2::ModelDescription,
     /// Synthetic value reference `i` is `elements[i]`.
     pub elements: Vec<Element>,
-    /// The FMI 3.0 description it was made from.
+    /// The FMI 3.0 description it was made from (with the start values of the structural
+    /// parameters that were given values: [`flatten_sized`]).
     pub fmi3: fmi3::ModelDescription,
+    /// The structural parameters given values ([`flatten_sized`]), as (synthetic value
+    /// reference, value), in the order given: the binding sets them right after
+    /// instantiation (and after a reset), before anything else, so the FMU's arrays have
+    /// the sizes of this view. Empty: every structural parameter at its start value.
+    pub structural: Vec<(u32, i32)>,
 }
 
 impl Flat {
@@ -453,7 +461,168 @@ pub fn flatten(md: &fmi3::ModelDescription) -> Result<Flat, String> {
         description,
         elements,
         fmi3: md.clone(),
+        structural: Vec::new(),
     })
+}
+
+/// Whether `v` is a structural parameter of an integer type (the kind that sizes arrays).
+pub fn is_structural(v: &fmi3::Variable) -> bool {
+    v.causality == fmi3::Causality::StructuralParameter && v.kind.integer_start().is_some()
+}
+
+/// Sets the start value of the integer variable `kind` to `value` (`false`: not an integer
+/// type, or `value` does not fit it).
+fn set_integer_start(kind: &mut fmi3::VariableKind, value: u64) -> bool {
+    use fmi3::VariableKind as K;
+    fn put<T: TryFrom<u64>>(start: &mut Vec<T>, value: u64) -> bool {
+        match T::try_from(value) {
+            Ok(v) => {
+                *start = vec![v];
+                true
+            }
+            Err(_) => false,
+        }
+    }
+    match kind {
+        K::Int8(x) => put(&mut x.start, value),
+        K::UInt8(x) => put(&mut x.start, value),
+        K::Int16(x) => put(&mut x.start, value),
+        K::UInt16(x) => put(&mut x.start, value),
+        K::Int32(x) => put(&mut x.start, value),
+        K::UInt32(x) => put(&mut x.start, value),
+        K::Int64(x) => put(&mut x.start, value),
+        K::UInt64(x) => put(&mut x.start, value),
+        _ => false,
+    }
+}
+
+/// [`flatten`] with the structural parameters `values` (name, value) in place of their
+/// start values: every array whose dimension names one of them has that many elements
+/// (FMI 3.0: structural parameters are set before initialisation and size the arrays that
+/// name them). The FMU checks the values itself when the binding sets them; here a name
+/// that is no integer structural parameter, or a value beyond FMI 2.0's Integer, is an
+/// error naming the variable. Empty `values`: [`flatten`] exactly.
+pub fn flatten_sized(
+    md: &fmi3::ModelDescription,
+    values: &[(String, u64)],
+) -> Result<Flat, String> {
+    if values.is_empty() {
+        return flatten(md);
+    }
+    let mut sized = md.clone();
+    for (name, value) in values {
+        let v = sized
+            .model_variables
+            .iter_mut()
+            .find(|v| &v.name == name)
+            .ok_or_else(|| format!("the FMU has no variable `{name}`"))?;
+        if !is_structural(v) {
+            return Err(format!(
+                "`{name}` is not a structural parameter of an integer type (its causality is {:?})",
+                v.causality
+            ));
+        }
+        if i32::try_from(*value).is_err() || !set_integer_start(&mut v.kind, *value) {
+            return Err(format!(
+                "the structural parameter `{name}` = {value} does not fit its type"
+            ));
+        }
+    }
+    let mut flat = flatten(&sized)?;
+    for (name, value) in values {
+        let vr = flat
+            .description
+            .model_variables
+            .iter()
+            .find(|s| &s.name == name)
+            .map(|s| s.value_reference)
+            .ok_or_else(|| format!("the structural parameter `{name}` has no scalar"))?;
+        flat.structural.push((vr, *value as i32));
+    }
+    Ok(flat)
+}
+
+/// Reads into `md` (the FMI 3.0 description `sized` was flattened from) the start values of
+/// every array whose size is not that of its start list (an array sized by a structural
+/// parameter given another value): `probe` is an instance of `sized`, put into
+/// Initialization Mode here, where the FMU gives its values at this size. Float, integer,
+/// Enumeration and Boolean variables; a variable the FMU will not give keeps its start.
+/// `false`: the FMU could not enter Initialization Mode, `md` is unchanged.
+pub(crate) fn read_resized_starts(
+    probe: &mut Instance,
+    sized: &Flat,
+    md: &mut fmi3::ModelDescription,
+) -> bool {
+    use fmi3::VariableKind as K;
+    if probe.setup_experiment(None, 0.0, None).is_err()
+        || probe.enter_initialization_mode().is_err()
+    {
+        return false;
+    }
+    for v in &mut md.model_variables {
+        if v.dimensions.is_empty() {
+            continue;
+        }
+        let Some(vrs) = scalars_of(sized, v.value_reference) else {
+            continue;
+        };
+        let n = vrs.len();
+        let stale = |len: usize| len > 1 && len != n;
+        macro_rules! floats {
+            ($x:expr, $t:ty) => {{
+                if stale($x.start.len()) {
+                    let mut out = vec![0.0; n];
+                    if probe.get_real(&vrs, &mut out).is_ok() {
+                        $x.start = out.into_iter().map(|y| y as $t).collect();
+                    }
+                }
+            }};
+        }
+        macro_rules! ints {
+            ($x:expr, $t:ty) => {{
+                if stale($x.start.len()) {
+                    let mut out = vec![0i32; n];
+                    if probe.get_integer(&vrs, &mut out).is_ok() {
+                        let conv: Option<Vec<$t>> =
+                            out.into_iter().map(|y| <$t>::try_from(y).ok()).collect();
+                        if let Some(c) = conv {
+                            $x.start = c;
+                        }
+                    }
+                }
+            }};
+        }
+        match &mut v.kind {
+            K::Float64(x) => floats!(x, f64),
+            K::Float32(x) => floats!(x, f32),
+            K::Int8(x) => ints!(x, i8),
+            K::UInt8(x) => ints!(x, u8),
+            K::Int16(x) => ints!(x, i16),
+            K::UInt16(x) => ints!(x, u16),
+            K::Int32(x) => ints!(x, i32),
+            K::UInt32(x) => ints!(x, u32),
+            K::Int64(x) => ints!(x, i64),
+            K::UInt64(x) => ints!(x, u64),
+            K::Enumeration(x) => ints!(x, i64),
+            K::Boolean(x) => {
+                if stale(x.start.len()) {
+                    let mut out = vec![false; n];
+                    if probe.get_boolean(&vrs, &mut out).is_ok() {
+                        x.start = out;
+                    }
+                }
+            }
+            K::String(_) | K::Binary(_) | K::Clock(_) => {}
+        }
+    }
+    true
+}
+
+/// The synthetic value references of the elements of the FMI 3.0 variable `vr`.
+fn scalars_of(flat: &Flat, vr: u32) -> Option<Vec<u32>> {
+    let first = flat.elements.iter().position(|e| e.value_reference == vr)?;
+    let count = flat.elements[first].count;
+    Some((first as u32..(first + count) as u32).collect())
 }
 
 #[cfg(test)]

@@ -507,14 +507,15 @@ pub enum FmiErrorKind {
         ty: &'static str,
     },
     /// A new value for an FMI 3.0 structural parameter that sizes arrays: the FMI 3.0 binding
-    /// ([`crate::flat`]) sizes every array from the model description's start values when the
-    /// FMU is opened, so only that value can be set.
+    /// ([`crate::flat`]) sizes every array when the system is loaded (from the start values,
+    /// or the values the system gives the structural parameters:
+    /// [`crate::Fmu::set_structural`]), so only that value can be set during a run.
     StructuralParameter {
         /// The structural parameter.
         variable: String,
         /// The value asked for.
         value: i64,
-        /// Its start value, which the arrays are sized by.
+        /// The value the arrays are sized by.
         start: i64,
     },
 }
@@ -622,9 +623,9 @@ impl fmt::Display for FmiError {
             } => write!(
                 f,
                 "{function} on instance `{instance}`: `{variable}` = {value} refused: `{variable}` \
-                 is a structural parameter that sizes arrays, and this importer sizes them from \
-                 the model description's start values when it opens the FMU; `{variable}` stays \
-                 {start}"
+                 is a structural parameter that sizes arrays, and this importer sizes them when \
+                 it loads the system (from the start value or the value the system binds); \
+                 `{variable}` stays {start} in this run"
             ),
             FmiErrorKind::NotProvided { flag } => write!(
                 f,

@@ -695,7 +695,7 @@ impl Instance {
         if instance.is_null() {
             return Err(fail(log.take_problem()));
         }
-        Ok(Instance {
+        let mut made = Instance {
             instance,
             id: NEXT_INSTANCE_ID.fetch_add(1, Ordering::Relaxed),
             name: args.instance_name.to_owned(),
@@ -709,7 +709,22 @@ impl Instance {
             last_step: None,
             shadow: Shadow::default(),
             plans: Vec::new(),
-        })
+        };
+        made.apply_structural().map_err(Error::Fmi)?;
+        Ok(made)
+    }
+
+    /// Sets the structural parameters the flat view was sized by ([`Flat::structural`]),
+    /// one call each in the order given, in Instantiated Mode (FMI 3.0: before
+    /// initialisation), so that the FMU's arrays have the view's sizes. The FMU checks the
+    /// values: a size it does not have is its error (with its logged reason), naming the
+    /// variable. Nothing to do for a view at the start values.
+    fn apply_structural(&mut self) -> Result<(), FmiError> {
+        let flat = Arc::clone(&self.flat);
+        for &(vr, value) in &flat.structural {
+            self.set_integer(&[vr], &[value])?;
+        }
+        Ok(())
     }
 
     /// Traces every later call on this instance (`None` stops tracing).
@@ -886,6 +901,8 @@ impl Instance {
         let status = self.simple(&"fmi3Reset", f)?;
         self.shadow = Shadow::default();
         self.last_step = None;
+        // fmi3Reset returns the structural parameters to their start values too.
+        self.apply_structural()?;
         Ok(status)
     }
 
@@ -1264,8 +1281,9 @@ impl Instance {
         }
     }
 
-    /// A structural parameter may be set to its start value only: the arrays of the flat
-    /// view are sized by the start values ([`crate::flat`]).
+    /// A structural parameter may be set only to the value the arrays of the flat view are
+    /// sized by ([`crate::flat::flatten_sized`]; its start value unless the system gave it
+    /// one).
     fn structural_unchanged(
         &self,
         function: &'static str,

@@ -459,6 +459,148 @@ impl Fmu {
         }
     }
 
+    /// Whether `name` is a structural parameter that can size arrays (FMI 3.0: causality
+    /// `structuralParameter`, an integer type); always `false` for FMI 2.0.
+    pub fn is_structural_parameter(&self, name: &str) -> bool {
+        self.fmi3_model_description()
+            .and_then(|md| md.variable(name))
+            .is_some_and(flat::is_structural)
+    }
+
+    /// The structural parameters given values ([`Fmu::set_structural`]), as (name, value),
+    /// in the order they are set on each new instance; empty when the arrays have the sizes
+    /// of the start values.
+    pub fn structural_values(&self) -> Vec<(String, u64)> {
+        let Some(flat) = self.flat() else {
+            return Vec::new();
+        };
+        flat.structural
+            .iter()
+            .map(|&(vr, value)| {
+                let name = flat.description.model_variables[vr as usize].name.clone();
+                (name, value as u64)
+            })
+            .collect()
+    }
+
+    /// Gives the FMI 3.0 structural parameters `values` (name, value) in place of their
+    /// start values, before any instance is made: FMI 3.0 sets structural parameters before
+    /// initialisation, and an array whose dimension names one has its value as its size. The
+    /// FMU's scalars ([`Fmu::model_description`], [`Fmu::flat`]) are sized again, and every
+    /// instance made afterwards gets these values first ([`crate::flat::Flat::structural`]).
+    /// A second call replaces the values of the first.
+    ///
+    /// The FMU decides which values it accepts and what other structural parameters follow
+    /// from them (the FMI 3.0 PendulumChain's `n_s` = n − 1): an instance is made, the values
+    /// set, every structural parameter read back, and the instance freed. Errors are
+    /// messages naming the variable: not a structural parameter, an FMI 2.0 FMU, the FMU's
+    /// refusal with its logged reason.
+    pub fn set_structural(&mut self, values: &[(String, u64)]) -> Result<(), String> {
+        let interface = self.default_interface();
+        let Binding::Fmi3 { flat, library, .. } = &mut self.binding else {
+            let names: Vec<&str> = values.iter().map(|(n, _)| n.as_str()).collect();
+            return Err(format!(
+                "{}: an FMI 2.0 FMU has no structural parameters",
+                names.join(", ")
+            ));
+        };
+        let mut given: Vec<(String, u64)> = values.to_vec();
+        let candidate = flat::flatten_sized(&flat.fmi3, &given)?;
+        let mut resource_path = self.root.join("resources").display().to_string();
+        resource_path.push('/');
+        let collector = crate::fmi2::LogCollector::new();
+        let mut probe = fmi3::Instance::instantiate(
+            library,
+            fmi3::InstantiateArgs {
+                instance_name: "structural-parameters",
+                interface,
+                instantiation_token: &candidate.fmi3.instantiation_token,
+                resource_path: &resource_path,
+                logging_on: false,
+                log_sink: collector.sink(),
+                flat: Arc::new(candidate.clone()),
+            },
+        )
+        .map_err(|e| match e {
+            Error::Fmi(f) => match f.kind {
+                crate::fmi2::FmiErrorKind::Status {
+                    message: Some(m), ..
+                } if m.starts_with(f.function) => format!("the FMU refused it: {m}"),
+                crate::fmi2::FmiErrorKind::Status {
+                    message: Some(m), ..
+                } => format!("the FMU refused it: {}: {m}", f.function),
+                _ => f.to_string(),
+            },
+            e => e.to_string(),
+        })?;
+        // The structural parameters that follow the given ones, read back from the FMU.
+        let mut follow = Vec::new();
+        for v in &candidate.fmi3.model_variables {
+            if !flat::is_structural(v) || given.iter().any(|(n, _)| *n == v.name) {
+                continue;
+            }
+            let Some(s) = candidate
+                .description
+                .model_variables
+                .iter()
+                .find(|s| s.name == v.name)
+            else {
+                continue;
+            };
+            let mut value = [0i32];
+            probe
+                .get_integer(&[s.value_reference], &mut value)
+                .map_err(|e| format!("reading the structural parameter `{}`: {e}", v.name))?;
+            let start = v.kind.integer_start().and_then(|s| s.first().copied());
+            if start != Some(i128::from(value[0])) {
+                let value = u64::try_from(value[0]).map_err(|_| {
+                    format!(
+                        "the FMU gives the structural parameter `{}` = {}",
+                        v.name, value[0]
+                    )
+                })?;
+                follow.push((v.name.clone(), value));
+            }
+        }
+        drop(probe);
+        let sized = if follow.is_empty() {
+            candidate
+        } else {
+            given.extend(follow);
+            flat::flatten_sized(&flat.fmi3, &given)?
+        };
+        // The description's start values of a resized array are those of the start size;
+        // the FMU's, at this size, are read in Initialization Mode (FMI 3.0 sets whole arrays,
+        // so the binding needs every element's value to set one of them before
+        // initialisation). An FMU that cannot be initialised with its defaults keeps the
+        // description's (its elements are then fetched when needed, where allowed).
+        let sized = match fmi3::Instance::instantiate(
+            library,
+            fmi3::InstantiateArgs {
+                instance_name: "structural-parameters",
+                interface,
+                instantiation_token: &sized.fmi3.instantiation_token,
+                resource_path: &resource_path,
+                logging_on: false,
+                log_sink: collector.sink(),
+                flat: Arc::new(sized.clone()),
+            },
+        ) {
+            Ok(mut probe) => {
+                let mut md = sized.fmi3.clone();
+                if flat::read_resized_starts(&mut probe, &sized, &mut md) {
+                    flat::flatten_sized(&md, &given)?
+                } else {
+                    sized
+                }
+            }
+            Err(_) => sized,
+        };
+        self.model_description = sized.description.clone();
+        *flat = Arc::new(sized);
+        Ok(())
+    }
+
     /// The FMI 3.0 model description as read (`None` for FMI 2.0; the FMI 2.0-shaped one is
     /// [`Fmu::model_description`]).
     pub fn fmi3_model_description(&self) -> Option<&md3::ModelDescription> {

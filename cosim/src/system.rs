@@ -109,6 +109,21 @@ pub struct Binding {
     pub origin: String,
 }
 
+/// A value for an FMI 3.0 structural parameter, given when the system is loaded
+/// ([`System::load_with`]): it sizes the arrays of the component's scalars before anything
+/// is resolved against them (FMI 3.0 sets structural parameters before initialisation).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StructuralValue {
+    /// The instance (`plant`).
+    pub instance: String,
+    /// The structural parameter (`n`).
+    pub variable: String,
+    /// Its value.
+    pub value: u64,
+    /// Where the value came from, for messages (`--set plant.n=6`, `x.ssd:12`).
+    pub origin: String,
+}
+
 /// A loaded, checked system.
 #[derive(Debug)]
 pub struct System {
@@ -124,6 +139,26 @@ pub struct System {
     _extracted: Option<ExtractedArchive>,
 }
 
+/// `file:line` of a parameter value, as bindings name their origin.
+fn origin_of(p: &ssp::Parameter) -> String {
+    format!("{}:{}", p.file.display(), p.line)
+}
+
+/// The value of a parameter bound to a structural parameter: a non-negative integer.
+fn structural_value(p: &ssp::Parameter) -> Result<u64, Error> {
+    match &p.value {
+        ParameterValue::Integer(i) if *i >= 0 => Ok(*i as u64),
+        other => Err(system_error(
+            &p.file,
+            Some(p.line),
+            format!(
+                "parameter `{}` is a structural parameter and needs a non-negative integer, not {other:?}",
+                p.name
+            ),
+        )),
+    }
+}
+
 fn system_error(file: &Path, line: Option<usize>, message: String) -> Error {
     Error::System {
         file: file.to_path_buf(),
@@ -135,6 +170,22 @@ fn system_error(file: &Path, line: Option<usize>, message: String) -> Error {
 impl System {
     /// Loads a `.ssp`, `.ssd` or `.fmu` file (chosen by its extension).
     pub fn load(path: impl AsRef<Path>) -> Result<System, Error> {
+        Self::load_with(path, &[])
+    }
+
+    /// [`System::load`] with values for FMI 3.0 structural parameters (`n`), which take
+    /// precedence over the system's own bindings of them: each component's arrays are sized
+    /// by them before connectors, connections and parameter values are checked, so the
+    /// scalars (`plant.q[1]` .. `plant.q[6]`), the connections of array connectors, the
+    /// columns and a Model Exchange component's states follow. Every instance gets the
+    /// values before anything else ([`Fmu::set_structural`]); the system's bindings of
+    /// structural parameters are applied that way and are not among [`System::bindings`].
+    /// A value the FMU refuses is an error naming the instance, the variable and the FMU's
+    /// reason. Empty `structural`: [`System::load`].
+    pub fn load_with(
+        path: impl AsRef<Path>,
+        structural: &[StructuralValue],
+    ) -> Result<System, Error> {
         let path = path.as_ref();
         if let Err(source) = std::fs::metadata(path) {
             return Err(Error::Io {
@@ -148,9 +199,9 @@ impl System {
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase);
         match ext.as_deref() {
-            Some("fmu") => Self::from_fmu(path),
-            Some("ssp") => Self::from_ssp(path),
-            Some("ssd") => Self::from_ssd(path),
+            Some("fmu") => Self::fmu_with(path, structural),
+            Some("ssp") => Self::ssp_with(path, structural),
+            Some("ssd") => Self::ssd_with(path, structural),
             _ => Err(system_error(
                 path,
                 None,
@@ -163,9 +214,13 @@ impl System {
 
     /// A system of one FMU, named after its `modelName`.
     pub fn from_fmu(path: impl AsRef<Path>) -> Result<System, Error> {
-        let path = path.as_ref();
-        let fmu = Fmu::open(path)?;
+        Self::fmu_with(path.as_ref(), &[])
+    }
+
+    fn fmu_with(path: &Path, structural: &[StructuralValue]) -> Result<System, Error> {
+        let mut fmu = Fmu::open(path)?;
         let name = fmu.model_description().model_name.clone();
+        Self::size_component(&mut fmu, &name, structural, &[])?;
         let de = fmu.model_description().default_experiment.clone();
         Ok(System {
             name: name.clone(),
@@ -186,7 +241,10 @@ impl System {
 
     /// An SSP 1.0 or 2.0 archive: extracted safely, then `SystemStructure.ssd` is read.
     pub fn from_ssp(path: impl AsRef<Path>) -> Result<System, Error> {
-        let path = path.as_ref();
+        Self::ssp_with(path.as_ref(), &[])
+    }
+
+    fn ssp_with(path: &Path, structural: &[StructuralValue]) -> Result<System, Error> {
         let extracted = archive::extract(path)?;
         let root = extracted.path().to_path_buf();
         let ssd = root.join("SystemStructure.ssd");
@@ -199,7 +257,7 @@ impl System {
             ));
         }
         let description = ssp::read_ssd(&ssd, &label)?;
-        let mut system = Self::build(description, &root, Some(path))?;
+        let mut system = Self::build(description, &root, Some(path), structural)?;
         system.file = path.to_path_buf();
         system._extracted = Some(extracted);
         Ok(system)
@@ -207,13 +265,93 @@ impl System {
 
     /// A bare `.ssd` file; component sources are relative to its folder.
     pub fn from_ssd(path: impl AsRef<Path>) -> Result<System, Error> {
-        let path = path.as_ref();
+        Self::ssd_with(path.as_ref(), &[])
+    }
+
+    fn ssd_with(path: &Path, structural: &[StructuralValue]) -> Result<System, Error> {
         let description = ssp::read_ssd(path, path)?;
         let base = match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        Self::build(description, &base, None)
+        Self::build(description, &base, None, structural)
+    }
+
+    /// Sizes the FMU of instance `name` by its structural parameters: the system's bindings
+    /// of them (`bound`: name, value, origin), then the values of `structural` for this
+    /// instance, a later value for the same parameter replacing an earlier one.
+    fn size_component(
+        fmu: &mut Fmu,
+        name: &str,
+        structural: &[StructuralValue],
+        bound: &[(String, u64, String)],
+    ) -> Result<(), Error> {
+        let mut values: Vec<(String, u64, String)> = bound.to_vec();
+        for v in structural.iter().filter(|v| v.instance == name) {
+            values.retain(|(n, _, _)| *n != v.variable);
+            values.push((v.variable.clone(), v.value, v.origin.clone()));
+        }
+        if values.is_empty() {
+            return Ok(());
+        }
+        let plain: Vec<(String, u64)> = values.iter().map(|(n, v, _)| (n.clone(), *v)).collect();
+        fmu.set_structural(&plain).map_err(|message| {
+            let given: Vec<String> = values
+                .iter()
+                .map(|(n, v, origin)| format!("`{n}` = {v} ({origin})"))
+                .collect();
+            Error::Setting {
+                origin: values
+                    .iter()
+                    .map(|(_, _, o)| o.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                message: format!(
+                    "instance `{name}`, structural parameter {}: {message}",
+                    given.join(", ")
+                ),
+            }
+        })
+    }
+
+    /// The structural parameters among `assignments` (origin, `instance.variable=value`,
+    /// as [`System::setting`] takes them), for [`System::load_with`]; assignments of other
+    /// variables are left out (and those that name no variable, for [`System::setting`] to
+    /// report). A structural parameter's value must be a non-negative integer.
+    pub fn structural_settings<'a>(
+        &self,
+        assignments: impl IntoIterator<Item = (String, &'a str)>,
+    ) -> Result<Vec<StructuralValue>, Error> {
+        let mut out = Vec::new();
+        for (origin, assignment) in assignments {
+            let Some((name, text)) = assignment.split_once('=') else {
+                continue;
+            };
+            let Ok(v) = self.resolve(name.trim()) else {
+                continue;
+            };
+            let component = &self.components[v.component];
+            let variable = self.variable(v).name.clone();
+            if !component.fmu.is_structural_parameter(&variable) {
+                continue;
+            }
+            let value = text.trim().parse::<u64>().map_err(|_| Error::Setting {
+                origin: origin.clone(),
+                message: format!(
+                    "instance `{}`: the structural parameter `{variable}` needs a non-negative \
+                     integer, not `{}`",
+                    component.name,
+                    text.trim()
+                ),
+            })?;
+            out.push(StructuralValue {
+                instance: component.name.clone(),
+                variable,
+                value,
+                origin,
+            });
+        }
+        Ok(out)
     }
 
     /// Resolves a `source` URI against `base`. Inside an archive the path must stay inside
@@ -258,7 +396,12 @@ impl System {
         }
     }
 
-    fn build(d: SystemDescription, base: &Path, archive: Option<&Path>) -> Result<System, Error> {
+    fn build(
+        d: SystemDescription,
+        base: &Path,
+        archive: Option<&Path>,
+        structural: &[StructuralValue],
+    ) -> Result<System, Error> {
         let file = d.file.clone();
         let mut components: Vec<Component> = Vec::new();
         let mut index: HashMap<String, usize> = HashMap::new();
@@ -328,6 +471,30 @@ impl System {
             stop_time: d.stop_time,
             _extracted: None,
         };
+        // Structural parameters first (FMI 3.0: set before initialisation; they size the
+        // arrays every later check resolves against): the system's bindings of them, then
+        // the caller's values.
+        let mut bound: Vec<Vec<(String, u64, String)>> = vec![Vec::new(); system.components.len()];
+        for (ci, c) in d.components.iter().enumerate() {
+            for b in &c.bindings {
+                for (full, p) in system.binding_parameters(b, base, archive, Some(ci))? {
+                    if system.components[ci].fmu.is_structural_parameter(&full) {
+                        bound[ci].push((full, structural_value(&p)?, origin_of(&p)));
+                    }
+                }
+            }
+        }
+        for b in &d.bindings {
+            for (full, p) in system.binding_parameters(b, base, archive, None)? {
+                if let Some((ci, var)) = system.structural_target(&full) {
+                    bound[ci].push((var, structural_value(&p)?, origin_of(&p)));
+                }
+            }
+        }
+        for (ci, bound) in bound.iter().enumerate() {
+            let c = &mut system.components[ci];
+            Self::size_component(&mut c.fmu, &c.name, structural, bound)?;
+        }
         // Declared connectors must be the FMU's variables, of the same kind and type; an
         // array connector (SSP 2.0) an FMI 3.0 array of that shape, each element so.
         for (ci, c) in d.components.iter().enumerate() {
@@ -374,6 +541,9 @@ impl System {
             for b in &c.bindings {
                 let params = system.binding_parameters(b, base, archive, Some(ci))?;
                 for (full, p) in params {
+                    if system.components[ci].fmu.is_structural_parameter(&full) {
+                        continue; // applied when the FMU was sized, above
+                    }
                     let target = system.variable_named(ci, &full).map_err(|m| {
                         system_error(&p.file, Some(p.line), format!("parameter `{full}`: {m}"))
                     })?;
@@ -389,6 +559,9 @@ impl System {
         }
         for b in &d.bindings {
             for (full, p) in system.binding_parameters(b, base, archive, None)? {
+                if system.structural_target(&full).is_some() {
+                    continue; // applied when the FMU was sized, above
+                }
                 let origin = format!("{}:{}", p.file.display(), p.line);
                 let target = system.resolve(&full).map_err(|m| {
                     system_error(
@@ -409,6 +582,16 @@ impl System {
             }
         }
         Ok(system)
+    }
+
+    /// The component and variable of `instance.variable` when it is a structural parameter.
+    fn structural_target(&self, qualified: &str) -> Option<(usize, String)> {
+        let v = self.resolve(qualified).ok()?;
+        let name = self.variable(v).name.clone();
+        self.components[v.component]
+            .fmu
+            .is_structural_parameter(&name)
+            .then_some((v.component, name))
     }
 
     fn binding_parameters(

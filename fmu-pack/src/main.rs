@@ -235,6 +235,13 @@ struct Loop {
     joints: usize,
     /// `ssd:System`'s description.
     description: &'static str,
+    /// The FMI 3.0 plant and controller of `fmi3/<name>.ssp` (SSP 2.0, [`write_ssp2`]).
+    plant3: &'static str,
+    controller3: &'static str,
+    /// The value `fmi3/<name>.ssp` binds to the structural parameter `n` of each component
+    /// that has one, their arrays then sized by it (`<ssc:Dimension sizeConnector="n"/>`);
+    /// `None`: no binding, the arrays with their fixed sizes (ClosedLoop).
+    n: Option<usize>,
 }
 
 /// The paper's loop (FMI 2.0 and, with the same SystemStructure.ssd, FMI 3.0).
@@ -244,6 +251,9 @@ const CLOSED_LOOP: Loop = Loop {
     controller: "RiseController",
     joints: 3,
     description: "Three coupled inverted pendulums under RISE control (Fig. 4 of the paper with the default parameters)",
+    plant3: "PendulumPlant",
+    controller3: "RiseController",
+    n: None,
 };
 
 /// Every system fmu-pack writes from the FMI 2.0 archives (design §10: ArmLoop, Chain6Loop).
@@ -256,6 +266,9 @@ const LOOPS: &[Loop] = &[
         joints: 2,
         description: "A two-link arm in a vertical plane (TwoLinkArm, M(q) and Coriolis forces; outside Proposition 1) \
                       under RISE control of two joints (scenario arm-tracking: sinusoidal tracking)",
+        plant3: "TwoLinkArm",
+        controller3: "RiseController",
+        n: Some(2),
     },
     Loop {
         name: "Chain6Loop",
@@ -264,6 +277,9 @@ const LOOPS: &[Loop] = &[
         joints: 6,
         description: "Six inverted pendulums in a row coupled by springs (PendulumChain_n6, the paper's class) \
                       under RISE control of six joints (scenario chain6-rise: stabilisation)",
+        plant3: "PendulumChain",
+        controller3: "RiseController",
+        n: Some(6),
     },
 ];
 
@@ -416,31 +432,36 @@ fn run(out: &Path, staging: &Path) -> Result<(), String> {
             );
         }
     }
-    // The same loop of the FMI 3.0 archives in SSP 2.0 (write_ssp2), its connectors from the
-    // staged FMI 3.0 descriptions.
-    let ssp3 = out3.join("ClosedLoop.ssp");
-    let (plant3, controller3) = (
-        out3.join(format!("{}.fmu", CLOSED_LOOP.plant)),
-        out3.join(format!("{}.fmu", CLOSED_LOOP.controller)),
-    );
-    if plant3.is_file() && controller3.is_file() {
-        let md3 = |id: &str| {
-            let file = staging.join("fmi3").join(id).join("modelDescription.xml");
-            model_description::fmi3::ModelDescription::from_file(&file)
-                .map_err(|e| format!("{}: {e}", file.display()))
-        };
-        write_ssp2(
-            &ssp3,
-            (&md3(CLOSED_LOOP.plant)?, &plant3),
-            (&md3(CLOSED_LOOP.controller)?, &controller3),
-        )?;
-    } else if ssp3.exists() {
-        std::fs::remove_file(&ssp3)
-            .map_err(|e| format!("cannot remove the stale {}: {e}", ssp3.display()))?;
-        println!(
-            "removed the stale {} (an FMI 3.0 archive is missing)",
-            ssp3.display()
+    // The same loops of the FMI 3.0 archives in SSP 2.0 (write_ssp2), their connectors from
+    // the staged FMI 3.0 descriptions.
+    for system in LOOPS {
+        let ssp3 = out3.join(format!("{}.ssp", system.name));
+        let (plant3, controller3) = (
+            out3.join(format!("{}.fmu", system.plant3)),
+            out3.join(format!("{}.fmu", system.controller3)),
         );
+        let wanted = system.name == CLOSED_LOOP.name
+            || (in_build(system.plant3) && in_build(system.controller3));
+        if wanted && plant3.is_file() && controller3.is_file() {
+            let md3 = |id: &str| {
+                let file = staging.join("fmi3").join(id).join("modelDescription.xml");
+                model_description::fmi3::ModelDescription::from_file(&file)
+                    .map_err(|e| format!("{}: {e}", file.display()))
+            };
+            write_ssp2(
+                &ssp3,
+                system,
+                (&md3(system.plant3)?, &plant3),
+                (&md3(system.controller3)?, &controller3),
+            )?;
+        } else if ssp3.exists() {
+            std::fs::remove_file(&ssp3)
+                .map_err(|e| format!("cannot remove the stale {}: {e}", ssp3.display()))?;
+            println!(
+                "removed the stale {} (an FMI 3.0 archive is missing)",
+                ssp3.display()
+            );
+        }
     }
     Ok(())
 }
@@ -734,20 +755,69 @@ fn write_ssp(
             .map(|c| c.model_identifier.clone())
             .unwrap_or_default()
     };
-    let (plant_id, controller_id) = (id(plant), id(controller));
-    let ssd = format!(
+    let component = |md: &ModelDescription, used: &[String]| -> Result<Component, String> {
+        let used: Vec<&str> = used.iter().map(String::as_str).collect();
+        Ok(Component {
+            id: id(md),
+            inner: format!(
+                "        <ssd:Connectors>\n{}        </ssd:Connectors>\n",
+                connectors(md, &used)?
+            ),
+        })
+    };
+    write_system(
+        path,
+        Ssd {
+            version: "1.0",
+            name: system.name,
+            description: escape(system.description),
+            plant: (component(plant, &used_plant)?, plant_fmu),
+            controller: (component(controller, &used_controller)?, controller_fmu),
+            connections,
+        },
+    )
+}
+
+/// One component of [`write_system`]: its modelIdentifier (the archive is
+/// `resources/<id>.fmu`) and the XML inside `ssd:Component` (connectors, bindings).
+struct Component {
+    id: String,
+    inner: String,
+}
+
+/// What [`write_ssp`] and [`write_ssp2`] differ in.
+struct Ssd<'a> {
+    version: &'static str,
+    name: &'a str,
+    /// Escaped.
+    description: String,
+    plant: (Component, &'a Path),
+    controller: (Component, &'a Path),
+    connections: String,
+}
+
+/// Writes the system `ssd` at `path`: SystemStructure.ssd (SSP 1.0's namespaces, which SSP
+/// 2.0 keeps; components `plant` and `controller`; OMSimulator's fixed-step master
+/// annotation, step 1 ms, on the system and the experiment 0..20 s) and the two archives.
+fn write_system(path: &Path, ssd: Ssd<'_>) -> Result<(), String> {
+    let Ssd {
+        version,
+        name,
+        description,
+        plant: (plant, plant_fmu),
+        controller: (controller, controller_fmu),
+        connections,
+    } = ssd;
+    let (plant_id, controller_id) = (&plant.id, &controller.id);
+    let text = format!(
         r#"<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="{name}" generationTool="rise-fmu fmu-pack">
+<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="{version}" name="{name}" generationTool="rise-fmu fmu-pack">
   <ssd:System name="{name}" description="{description}">
     <ssd:Elements>
       <ssd:Component name="plant" type="application/x-fmu-sharedlibrary" source="resources/{plant_id}.fmu">
-        <ssd:Connectors>
-{plant_connectors}        </ssd:Connectors>
-      </ssd:Component>
+{plant_inner}      </ssd:Component>
       <ssd:Component name="controller" type="application/x-fmu-sharedlibrary" source="resources/{controller_id}.fmu">
-        <ssd:Connectors>
-{controller_connectors}        </ssd:Connectors>
-      </ssd:Component>
+{controller_inner}      </ssd:Component>
     </ssd:Elements>
     <ssd:Connections>
 {connections}    </ssd:Connections>
@@ -772,23 +842,12 @@ fn write_ssp(
   </ssd:DefaultExperiment>
 </ssd:SystemStructureDescription>
 "#,
-        name = system.name,
-        description = escape(system.description),
-        plant_connectors = connectors(
-            plant,
-            &used_plant.iter().map(String::as_str).collect::<Vec<_>>()
-        )?,
-        controller_connectors = connectors(
-            controller,
-            &used_controller
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>()
-        )?,
+        plant_inner = plant.inner,
+        controller_inner = controller.inner,
     );
     let read = |p: &Path| std::fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()));
     let entries = vec![
-        ("SystemStructure.ssd".to_string(), ssd.into_bytes()),
+        ("SystemStructure.ssd".to_string(), text.into_bytes()),
         (format!("resources/{plant_id}.fmu"), read(plant_fmu)?),
         (
             format!("resources/{controller_id}.fmu"),
@@ -800,14 +859,19 @@ fn write_ssp(
     Ok(())
 }
 
-/// `fmi3/ClosedLoop.ssp` at `path`: the loop of [`write_ssp`] in SSP 2.0 (`version="2.0"`;
+/// `fmi3/<name>.ssp` at `path`: the loop of [`write_ssp`] in SSP 2.0 (`version="2.0"`;
 /// SSP 2.0 keeps SSP 1.0's namespaces), which names FMI 3.0 components as they are: each
 /// connector is an FMI 3.0 variable (`q`, `qdot`, `u`: `<ssc:Float64>` arrays with their
-/// `<ssc:Dimension size="3"/>`), and one connection per array (SSP 2.0 connects array
-/// connectors element by element). The components' `implementation` is left to the
-/// importer ("any"); the annotations and experiment are [`write_ssp`]'s.
+/// `<ssc:Dimension>`s), and one connection per array (SSP 2.0 connects array connectors
+/// element by element). Without a bound `n` (ClosedLoop) every dimension is its size
+/// (`size="3"`); with one (`Loop::n`), each component with a structural parameter `n` gets
+/// a `structuralParameter` connector `n`, a ParameterBinding of it, and its arrays sized
+/// by it (`sizeConnector="n"`), so that a value given to `n` when the system is loaded
+/// resizes them. The components' `implementation` is left to the importer ("any"); the
+/// annotations and experiment are [`write_ssp`]'s.
 fn write_ssp2(
     path: &Path,
+    system: &Loop,
     (plant, plant_fmu): (&model_description::fmi3::ModelDescription, &Path),
     (controller, controller_fmu): (&model_description::fmi3::ModelDescription, &Path),
 ) -> Result<(), String> {
@@ -817,7 +881,20 @@ fn write_ssp2(
         ("plant", "qdot", "controller", "qdot"),
         ("controller", "u", "plant", "u"),
     ];
+    // The structural parameter `n` of a component, when the loop binds it.
+    let bound = |md: &fmi3::ModelDescription| -> Option<(u32, usize)> {
+        let n = system.n?;
+        let v = md.variable("n")?;
+        (v.causality == fmi3::Causality::StructuralParameter).then_some((v.value_reference, n))
+    };
     let mut connectors = [String::new(), String::new()];
+    for (md, out) in [plant, controller].into_iter().zip(connectors.iter_mut()) {
+        if bound(md).is_some() {
+            out.push_str(
+                "          <ssd:Connector name=\"n\" kind=\"structuralParameter\"><ssc:UInt64/></ssd:Connector>\n",
+            );
+        }
+    }
     let mut connections = String::new();
     for (from, fv, to, tv) in arrays {
         for (element, name) in [(from, fv), (to, tv)] {
@@ -834,14 +911,21 @@ fn write_ssp2(
                 fmi3::Causality::Output => "output",
                 other => return Err(format!("{element}.{name} has causality {other:?}")),
             };
-            // A structural dimension (the FMI 3.0 RiseController's `n`) is the structural
-            // parameter's start value: the size the component has unless the system sets it.
+            // Unbound, a structural dimension (the FMI 3.0 RiseController's `n`) is the
+            // structural parameter's start value: the size the component has unless the
+            // system sets it.
             let shape = md
                 .resolved_shape(v)
                 .map_err(|e| format!("{element}.{name}: {e}"))?;
             let dims: String = shape
                 .iter()
-                .map(|n| format!("<ssc:Dimension size=\"{n}\"/>"))
+                .zip(&v.dimensions)
+                .map(|(n, d)| match (d, bound(md)) {
+                    (fmi3::Dimension::Variable(vr), Some((n_vr, _))) if *vr == n_vr => {
+                        "<ssc:Dimension sizeConnector=\"n\"/>".to_owned()
+                    }
+                    _ => format!("<ssc:Dimension size=\"{n}\"/>"),
+                })
                 .collect();
             out.push_str(&format!(
                 "          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:{}/>{dims}</ssd:Connector>\n",
@@ -859,58 +943,39 @@ fn write_ssp2(
             .map(|c| c.model_identifier.clone())
             .unwrap_or_default()
     };
-    let (plant_id, controller_id) = (id(plant), id(controller));
     let [plant_connectors, controller_connectors] = connectors;
-    let ssd = format!(
-        r#"<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="2.0" name="ClosedLoop" generationTool="rise-fmu fmu-pack">
-  <ssd:System name="ClosedLoop" description="Three coupled inverted pendulums under RISE control (Fig. 4 of the paper with the default parameters), FMI 3.0">
-    <ssd:Elements>
-      <ssd:Component name="plant" type="application/x-fmu-sharedlibrary" source="resources/{plant_id}.fmu">
-        <ssd:Connectors>
-{plant_connectors}        </ssd:Connectors>
-      </ssd:Component>
-      <ssd:Component name="controller" type="application/x-fmu-sharedlibrary" source="resources/{controller_id}.fmu">
-        <ssd:Connectors>
-{controller_connectors}        </ssd:Connectors>
-      </ssd:Component>
-    </ssd:Elements>
-    <ssd:Connections>
-{connections}    </ssd:Connections>
-    <ssd:Annotations>
-      <ssc:Annotation type="org.openmodelica">
-        <oms:Annotations xmlns:oms="{OMS_NS}">
-          <oms:SimulationInformation>
-            <oms:FixedStepMaster description="oms-ma" stepSize="0.001" relativeTolerance="0.0001"/>
-          </oms:SimulationInformation>
-        </oms:Annotations>
-      </ssc:Annotation>
-    </ssd:Annotations>
-  </ssd:System>
-  <ssd:DefaultExperiment startTime="0" stopTime="20">
-    <ssd:Annotations>
-      <ssc:Annotation type="org.openmodelica">
-        <oms:Annotations xmlns:oms="{OMS_NS}">
-          <oms:SimulationInformation resultFile="ClosedLoop_res.mat" loggingInterval="0" bufferSize="10" signalFilter=".*"/>
-        </oms:Annotations>
-      </ssc:Annotation>
-    </ssd:Annotations>
-  </ssd:DefaultExperiment>
-</ssd:SystemStructureDescription>
+    let component = |md: &fmi3::ModelDescription, connectors: String| {
+        let mut inner =
+            format!("        <ssd:Connectors>\n{connectors}        </ssd:Connectors>\n");
+        if let Some((_, n)) = bound(md) {
+            inner.push_str(&format!(
+                r#"        <ssd:ParameterBindings>
+          <ssd:ParameterBinding>
+            <ssd:ParameterValues>
+              <ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="2.0" name="structure">
+                <ssv:Parameters>
+                  <ssv:Parameter name="n"><ssv:UInt64 value="{n}"/></ssv:Parameter>
+                </ssv:Parameters>
+              </ssv:ParameterSet>
+            </ssd:ParameterValues>
+          </ssd:ParameterBinding>
+        </ssd:ParameterBindings>
 "#
-    );
-    let read = |p: &Path| std::fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()));
-    let entries = vec![
-        ("SystemStructure.ssd".to_string(), ssd.into_bytes()),
-        (format!("resources/{plant_id}.fmu"), read(plant_fmu)?),
-        (
-            format!("resources/{controller_id}.fmu"),
-            read(controller_fmu)?,
-        ),
-    ];
-    zip_file(path, &entries)?;
-    println!("wrote {}", path.display());
-    Ok(())
+            ));
+        }
+        Component { id: id(md), inner }
+    };
+    write_system(
+        path,
+        Ssd {
+            version: "2.0",
+            name: system.name,
+            description: escape(&format!("{}, FMI 3.0", system.description)),
+            plant: (component(plant, plant_connectors), plant_fmu),
+            controller: (component(controller, controller_connectors), controller_fmu),
+            connections,
+        },
+    )
 }
 
 #[cfg(test)]

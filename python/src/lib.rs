@@ -221,7 +221,7 @@ fn simulate_into(
     out: &mut Option<Results>,
 ) -> Result<(), RunFailure> {
     let engine = RunFailure::Engine;
-    let system = System::load(&a.system).map_err(engine)?;
+    let system = settings::load_system(&a.system, &a.set).map_err(engine)?;
     let bindings =
         settings::parameter_bindings(&system, a.scenario, &[], &a.set).map_err(engine)?;
     let start = a

@@ -69,15 +69,22 @@ pub fn archives() -> Vec<String> {
 /// ClosedLoop.ssp, which has an FMI 3.0 twin).
 pub const FMI2_SYSTEMS: &[&str] = &["ArmLoop.ssp", "Chain6Loop.ssp"];
 
+/// The SSP 2.0 systems fmu-pack writes from the FMI 3.0 archives (its `LOOPS`).
+pub const FMI3_SYSTEMS: &[&str] = &[
+    "fmi3/ClosedLoop.ssp",
+    "fmi3/ArmLoop.ssp",
+    "fmi3/Chain6Loop.ssp",
+];
+
 /// [`archives`] and the FMI 3.0 ones (`fmi3/<id>.fmu` of every model with an FMI 3.0 archive,
-/// `fmi3/ClosedLoop.ssp`), and [`FMI2_SYSTEMS`]: everything the build writes, which must all
-/// be newer than the sources.
+/// [`FMI3_SYSTEMS`]), and [`FMI2_SYSTEMS`]: everything the build writes, which must all be
+/// newer than the sources.
 pub fn all_archives() -> Vec<String> {
     let fmi3 = models()
         .into_iter()
         .filter(|(_, v)| v.contains('3'))
         .map(|(id, _)| format!("fmi3/{id}.fmu"))
-        .chain(["fmi3/ClosedLoop.ssp".to_owned()]);
+        .chain(FMI3_SYSTEMS.iter().map(|s| s.to_string()));
     archives()
         .into_iter()
         .chain(fmi3)
@@ -143,6 +150,15 @@ pub fn ssp3_path() -> PathBuf {
 pub fn system_path(name: &str) -> PathBuf {
     fmu_path("PendulumPlant");
     let path = fmu_dir().join(format!("{name}.ssp"));
+    assert!(path.is_file(), "{} was not built", path.display());
+    path
+}
+
+/// `target/fmu/fmi3/<name>.ssp` (`ClosedLoop`, `ArmLoop`, `Chain6Loop`: SSP 2.0 over the FMI
+/// 3.0 archives), built first if needed.
+pub fn system3_path(name: &str) -> PathBuf {
+    fmu_path("PendulumPlant");
+    let path = fmu_dir().join(format!("fmi3/{name}.ssp"));
     assert!(path.is_file(), "{} was not built", path.display());
     path
 }

@@ -192,6 +192,14 @@ impl WorkerInstance {
         wire::put_str(&mut w.send, name);
         wire::put_u8(&mut w.send, u8::from(logging_on));
         wire::put_u8(&mut w.send, u8::from(w.trace.is_some()));
+        // The structural parameters the FMU's scalars were sized by: the worker sizes its
+        // copy the same way (Fmu::set_structural).
+        let structural = fmu.structural_values();
+        wire::put_u32(&mut w.send, structural.len() as u32);
+        for (name, value) in &structural {
+            wire::put_str(&mut w.send, name);
+            wire::put_u64(&mut w.send, *value);
+        }
         wire::end(&mut w.send);
         if w.writer.write_all(&w.send).is_err() {
             return Err(fail(format!("its worker process {}", w.reap())));

@@ -83,11 +83,23 @@ fn run(stream: UnixStream) -> Result<(), Stop> {
     let name = r.str()?.to_owned();
     let logging_on = r.bool()?;
     let tracing = r.bool()?;
+    let mut structural = Vec::new();
+    for _ in 0..r.u32()? {
+        let name = r.str()?.to_owned();
+        structural.push((name, r.u64()?));
+    }
     // The FMU as the master opened it: its binary loaded by the capability flags (so a
     // binary without the optional functions runs here too), the instance the master's
     // own would be, in this process. The master extracted the folder and keeps it.
     let trace = tracing.then(|| call_trace(&out));
-    let made = Fmu::from_unpacked_dir(&dir).and_then(|fmu| {
+    let made = Fmu::from_unpacked_dir(&dir).and_then(|mut fmu| {
+        if !structural.is_empty() {
+            fmu.set_structural(&structural)
+                .map_err(|message| crate::Error::Setting {
+                    origin: format!("instance `{name}`"),
+                    message,
+                })?;
+        }
         let slave = Slave::instantiate_as(
             &fmu,
             interface,
