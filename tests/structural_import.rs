@@ -180,8 +180,14 @@ fn an_fmu_state_at_n_6_restores_bit_for_bit() {
     let system = cosim::System::load(&ssp).expect("load");
     let plant = &system.components()[0];
     assert_eq!(plant.name, "plant");
-    assert_eq!(plant.fmu.structural_values(), [("n".to_owned(), 6)]);
+    // n from the SSP's binding; n_s = n − 1, which sizes the spring arrays, read back from
+    // the FMU (the importer knows no formula).
+    assert_eq!(
+        plant.fmu.structural_values(),
+        [("n".to_owned(), 6), ("n_s".to_owned(), 5)]
+    );
     let md = plant.fmu.model_description();
+    assert!(md.variable("k_s[5]").is_some() && md.variable("k_s[6]").is_none());
     let q: Vec<u32> = (1..=6)
         .map(|i| {
             md.variable(&format!("q[{i}]"))

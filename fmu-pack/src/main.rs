@@ -1,9 +1,10 @@
 //! `fmu-pack OUT_DIR STAGING_DIR`: zip the staged FMU folders of every model in [`MODELS`]:
 //! the FMI 2.0 folder `STAGING_DIR/<modelIdentifier>` into `OUT_DIR/<modelIdentifier>.fmu`
 //! and, when it was staged, the FMI 3.0 folder `STAGING_DIR/fmi3/<modelIdentifier>` into
-//! `OUT_DIR/fmi3/<modelIdentifier>.fmu` and `OUT_DIR/fmi3/ClosedLoop.ssp` (the closed loop
-//! of the FMI 3.0 archives, in SSP 2.0, the version that names FMI 3.0 components); then write
-//! the systems of [`LOOPS`] from the FMI 2.0 archives in SSP 1.0: `OUT_DIR/ClosedLoop.ssp`
+//! `OUT_DIR/fmi3/<modelIdentifier>.fmu`, and the systems of [`LOOPS`] from the FMI 3.0
+//! archives in SSP 2.0 (the version that names FMI 3.0 components): `OUT_DIR/fmi3/ClosedLoop.ssp`,
+//! `fmi3/ArmLoop.ssp`, `fmi3/Chain6Loop.ssp`; then write the systems of [`LOOPS`] from the
+//! FMI 2.0 archives in SSP 1.0: `OUT_DIR/ClosedLoop.ssp`
 //! (PendulumPlant and RiseController), `OUT_DIR/ArmLoop.ssp` (TwoLinkArm and
 //! RiseController_n2) and `OUT_DIR/Chain6Loop.ssp` (PendulumChain_n6 and RiseController_n6).
 //! Each folder holds modelDescription.xml, documentation/ and
@@ -256,7 +257,8 @@ const CLOSED_LOOP: Loop = Loop {
     n: None,
 };
 
-/// Every system fmu-pack writes from the FMI 2.0 archives (design §10: ArmLoop, Chain6Loop).
+/// Every system fmu-pack writes, from the FMI 2.0 archives (SSP 1.0) and from the FMI 3.0
+/// ones (SSP 2.0, `fmi3/`) (design §10: ArmLoop, Chain6Loop).
 const LOOPS: &[Loop] = &[
     CLOSED_LOOP,
     Loop {
@@ -440,9 +442,14 @@ fn run(out: &Path, staging: &Path) -> Result<(), String> {
             out3.join(format!("{}.fmu", system.plant3)),
             out3.join(format!("{}.fmu", system.controller3)),
         );
-        let wanted = system.name == CLOSED_LOOP.name
-            || (in_build(system.plant3) && in_build(system.controller3));
-        if wanted && plant3.is_file() && controller3.is_file() {
+        // As for the FMI 2.0 systems, a partial build writes the systems all of whose models
+        // it packed (and ClosedLoop always), and leaves the others alone.
+        if system.name != CLOSED_LOOP.name
+            && !(in_build(system.plant3) && in_build(system.controller3))
+        {
+            continue;
+        }
+        if plant3.is_file() && controller3.is_file() {
             let md3 = |id: &str| {
                 let file = staging.join("fmi3").join(id).join("modelDescription.xml");
                 model_description::fmi3::ModelDescription::from_file(&file)
