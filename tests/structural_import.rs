@@ -2,9 +2,9 @@
 //! SSP 2.0 systems fmi3/Chain6Loop.ssp and fmi3/ArmLoop.ssp (the structural PendulumChain and
 //! RiseController with `n` bound in the SSP) give the FMI 2.0 systems' CSVs byte for byte;
 //! `--set plant.n=4 --set controller.n=4` resizes the loop (4-element columns, 8 ME states)
-//! and RISE stabilises it; a mismatch of n between the two is refused naming the connection,
-//! a size the FMU does not have is the FMU's refusal naming the instance and `n`; an FMU
-//! state taken at n = 6 restores bit for bit.
+//! and RISE stabilises it (in process and `--isolate` alike); a mismatch of n between the two
+//! is refused naming the connection, a size the FMU does not have is the FMU's refusal naming
+//! the instance and `n`; an FMU state taken at n = 6 restores bit for bit.
 
 #[path = "support/cli.rs"]
 mod cli;
@@ -138,6 +138,23 @@ fn set_n_resizes_the_loop_and_rise_stabilises_four_pendulums() {
         h.contains("plant.qdot[4]") && !h.contains("plant.q[5]"),
         "{h}"
     );
+    // In worker processes (`--isolate`): the workers size their FMUs the same way.
+    let n4 = [
+        "--set",
+        "plant.n=4",
+        "--set",
+        "controller.n=4",
+        "--stop-time",
+        "0.2",
+    ];
+    let in_process = ok(&ssp, dir.path(), "n4-short", &n4);
+    let isolated = ok(
+        &ssp,
+        dir.path(),
+        "n4-isolated",
+        &[&n4[..], &["--isolate"]].concat(),
+    );
+    assert!(in_process == isolated, "--isolate at n = 4 differs");
 }
 
 #[test]
@@ -227,5 +244,23 @@ fn an_fmu_state_at_n_6_restores_bit_for_bit() {
     assert!(
         first.iter().all(|x| x.is_finite() && *x != 0.0),
         "{first:?}"
+    );
+    // The same system loaded with n = 4 for both: the plant's scalars and its 2n = 8 states.
+    let four = |instance: &str| cosim::system::StructuralValue {
+        instance: instance.to_owned(),
+        variable: "n".to_owned(),
+        value: 4,
+        origin: "test".to_owned(),
+    };
+    let system = cosim::System::load_with(&ssp, &[four("plant"), four("controller")])
+        .expect("load with n = 4");
+    let md = system.components()[0].fmu.model_description();
+    assert_eq!(md.model_structure.derivatives.len(), 8);
+    assert!(md.variable("q[4]").is_some() && md.variable("q[5]").is_none());
+    assert!(
+        system
+            .bindings()
+            .iter()
+            .all(|b| system.variable(b.target).name != "n")
     );
 }

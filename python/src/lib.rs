@@ -25,7 +25,6 @@ use pyo3::types::{PyByteArray, PyBytes, PyDict, PyList, PyTuple};
 
 use cosim::master::{Algorithm, Experiment, Master, Options};
 use cosim::results::{Results, RowSink};
-use cosim::system::System;
 use cosim::{ErrorKind, LogRecord, Status};
 use rise_cosim::{report, scenarios, settings};
 
