@@ -25,7 +25,6 @@ use pyo3::types::{PyByteArray, PyBytes, PyDict, PyList, PyTuple};
 
 use cosim::master::{Algorithm, Experiment, Master, Options};
 use cosim::results::{Results, RowSink};
-use cosim::system::System;
 use cosim::{ErrorKind, LogRecord, Status};
 use rise_cosim::{report, scenarios, settings};
 
@@ -221,7 +220,7 @@ fn simulate_into(
     out: &mut Option<Results>,
 ) -> Result<(), RunFailure> {
     let engine = RunFailure::Engine;
-    let system = System::load(&a.system).map_err(engine)?;
+    let system = settings::load_system(&a.system, &a.set).map_err(engine)?;
     let bindings =
         settings::parameter_bindings(&system, a.scenario, &[], &a.set).map_err(engine)?;
     let start = a
