@@ -8,7 +8,9 @@
 #
 # It needs no nightly and no cargo-fuzz (whose install takes minutes): it builds with plain
 # `cargo build` and the coverage flags cargo-fuzz passes, which stable rustc accepts.
-# FUZZ_SANITIZER=address adds AddressSanitizer (unstable flag: RUSTC_BOOTSTRAP=1). With
+# FUZZ_SANITIZER=address adds AddressSanitizer (unstable flag: RUSTC_BOOTSTRAP=1).
+# FUZZ_OPT_LEVEL (default 3) is the targets' optimisation level: scripts/test.sh's 10 s
+# smoke run builds at 1 (about 18 % less build CPU; fewer executions per second). With
 # cargo-fuzz installed, `cargo fuzz run <target>` in fuzz/ works the same way.
 #
 # Seeds: fuzz/corpus/<target>/ (committed, read only). What the fuzzer learns goes to
@@ -76,12 +78,19 @@ fi
 
 echo "fuzz.sh: building ${targets[*]} (release, coverage flags, sanitizer ${FUZZ_SANITIZER:-none})"
 # --target: the flags apply to the targets only, not to build scripts and proc macros.
-RUSTFLAGS="$rustflags" CARGO_TARGET_DIR="$target_dir" cargo build --release --locked \
+opt_level="${FUZZ_OPT_LEVEL:-3}"
+[[ "$opt_level" =~ ^[0-3]$ ]] || { echo "fuzz.sh: FUZZ_OPT_LEVEL is 0..3, not $opt_level" >&2; exit 2; }
+# Each level builds in a folder of its own (switching does not rebuild the other); the
+# corpus and the logs stay in $target_dir.
+build_dir="$target_dir"
+[[ "$opt_level" == 3 ]] || build_dir="$target_dir/build-O$opt_level"
+RUSTFLAGS="$rustflags" CARGO_PROFILE_RELEASE_OPT_LEVEL="$opt_level" CARGO_TARGET_DIR="$build_dir" \
+    cargo build --release --locked \
     --manifest-path fuzz/Cargo.toml --target "$host" $(printf -- '--bin %s ' "${targets[@]}")
 
 status=0
 for t in "${targets[@]}"; do
-    bin="$target_dir/$host/release/$t"
+    bin="$build_dir/$host/release/$t"
     corpus="$target_dir/corpus/$t"
     artifacts="$root/fuzz/artifacts/$t"
     mkdir -p "$corpus" "$artifacts"

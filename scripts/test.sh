@@ -127,7 +127,7 @@ cargo test --workspace || fail "cargo test failed"
 
 step "scripts/fuzz.sh 10 (each fuzz target for 10 s)"
 set +e
-bash scripts/fuzz.sh 10
+FUZZ_OPT_LEVEL=1 bash scripts/fuzz.sh 10
 status=$?
 set -e
 case $status in
