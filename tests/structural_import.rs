@@ -190,6 +190,41 @@ fn a_mismatch_of_n_and_a_size_the_fmu_lacks_are_refused() {
     assert!(e.contains("`n` needs a non-negative integer"), "{e}");
 }
 
+/// The largest size both structural FMUs declare: a loop of ten pendulums runs (half a
+/// second: the chain study of docs/euler-lagrange.md runs them to the end), with ten-element
+/// columns, finite values and the controller's torques applied.
+#[test]
+fn ten_pendulums_run_with_the_controller_at_n_10() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let ssp = project_fmus::system3_path("Chain6Loop");
+    let mut args = vec![
+        "--set".to_owned(),
+        "plant.n=10".to_owned(),
+        "--set".to_owned(),
+        "controller.n=10".to_owned(),
+        "--stop-time".to_owned(),
+        "0.5".to_owned(),
+    ];
+    for v in ["controller.reference=zero", "controller.law=RISE"] {
+        args.extend(["--set".to_owned(), v.to_owned()]);
+    }
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let csv = ok(&ssp, dir.path(), "n10", &refs);
+    let table = Table::read_csv(&dir.path().join("n10.csv")).expect("the CSV");
+    for i in 1..=10 {
+        let q = table
+            .column(&format!("plant.q[{i}]"))
+            .unwrap_or_else(|| panic!("plant.q[{i}] in {}", header(&csv)));
+        let u = table
+            .column(&format!("controller.u[{i}]"))
+            .unwrap_or_else(|| panic!("controller.u[{i}] in {}", header(&csv)));
+        assert_eq!(q.len(), 501);
+        assert!(q.iter().chain(u).all(|x| x.is_finite()), "joint {i}");
+        assert!(u.iter().any(|&x| x != 0.0), "joint {i}: no torque");
+    }
+    assert!(table.column("plant.q[11]").is_none());
+}
+
 #[test]
 fn an_fmu_state_at_n_6_restores_bit_for_bit() {
     use cosim::fmi2::null_sink;

@@ -130,34 +130,38 @@ fn chain_module<const N: usize>(d: &ControllerDefaults<N>) -> String {
     lines.join("\n") + "\n"
 }
 
-/// `fmu-controller/src/cert_defaults_n.rs`: the defaults of the controllers of 2, 4, 5 and 6
-/// joints (the FMI 3.0 RiseController's sizes besides n = 3, whose defaults are
-/// `cert_defaults.rs`'s).
-pub fn chains_rust_source(
-    n2: &ControllerDefaults<2>,
-    n4: &ControllerDefaults<4>,
-    n5: &ControllerDefaults<5>,
-    n6: &ControllerDefaults<6>,
-) -> String {
+/// [`chain_controller_defaults`] as the module text of `cert_defaults_n.rs`, for N joints.
+pub fn chain_module_source<const N: usize>() -> String {
+    chain_module(&chain_controller_defaults::<N>())
+}
+
+/// `fmu-controller/src/cert_defaults_n.rs`, computed afresh: the defaults of the controllers
+/// of n = 2 and n = 4..=10 joints, the FMI 3.0 RiseController's sizes besides n = 3 (whose
+/// defaults are `cert_defaults.rs`'s); the FMI 2.0 archives of 2 and 6 joints use them too.
+pub fn chains_rust_source() -> String {
+    let modules = [
+        chain_module_source::<2>(),
+        chain_module_source::<4>(),
+        chain_module_source::<5>(),
+        chain_module_source::<6>(),
+        chain_module_source::<7>(),
+        chain_module_source::<8>(),
+        chain_module_source::<9>(),
+        chain_module_source::<10>(),
+    ];
     format!(
-        "//! Defaults of the certificate of the controllers of n = 2, 4, 5 and 6 joints: the start values \
-of the\n\
-//! `cert_*` parameters (PendulumChain_n<N> with its defaults: Table I's pendulums and disturbances\n\
-//! cycled; k_g1, k_g2 over the whole torus) and the norms of the default reference (the paper's,\n\
-//! cycled), computed by the certificate crate (`certificate::defaults::chain_controller_defaults`).\n\
+        "//! Defaults of the certificate of the controllers of n = 2 and n = 4..=10 joints: the start\n\
+//! values of the `cert_*` parameters (PendulumChain_n<N> with its defaults: Table I's pendulums\n\
+//! and disturbances cycled; k_g1, k_g2 over the whole torus) and the norms of the default\n\
+//! reference (the paper's, cycled), computed by the certificate crate\n\
+//! (`certificate::defaults::chain_controller_defaults`).\n\
 //!\n\
 //! GENERATED, do not edit. Regenerate with\n\
 //!     {REGENERATE_CHAINS}\n\
 //! `fmu-controller/tests/cert_defaults.rs` fails when this file differs from a fresh computation.\n\
 \n\
-{}\n\
-{}\n\
-{}\n\
 {}",
-        chain_module(n2),
-        chain_module(n4),
-        chain_module(n5),
-        chain_module(n6)
+        modules.join("\n")
     )
 }
 

@@ -124,12 +124,10 @@ fn the_names_gains_prints_are_the_controllers_fixed_parameters() {
 }
 
 #[test]
-fn the_committed_defaults_of_two_four_five_and_six_joints_equal_a_fresh_computation() {
+fn the_committed_defaults_of_two_and_four_to_ten_joints_equal_a_fresh_computation() {
     use certificate::defaults::{REGENERATE_CHAINS, chain_controller_defaults, chains_rust_source};
-    let (n2, n4, n5, n6) = (
+    let (n2, n6) = (
         chain_controller_defaults::<2>(),
-        chain_controller_defaults::<4>(),
-        chain_controller_defaults::<5>(),
         chain_controller_defaults::<6>(),
     );
     let stale =
@@ -155,7 +153,7 @@ fn the_committed_defaults_of_two_four_five_and_six_joints_equal_a_fresh_computat
     // The whole file, character for character (every constant of every size).
     assert_eq!(
         include_str!("../src/cert_defaults_n.rs"),
-        chains_rust_source(&n2, &n4, &n5, &n6),
+        chains_rust_source(),
         "{stale}"
     );
 }

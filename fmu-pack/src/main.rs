@@ -62,7 +62,7 @@ const MODELS: &[ModelCrate] = &[
         fmi: "2,3",
     },
     // RiseController: two rows, one modelIdentifier, disjoint FMI versions: the FMI 2.0
-    // archive is the n = 3 build, the FMI 3.0 one the structural build (n = 2..=6).
+    // archive is the n = 3 build, the FMI 3.0 one the structural build (n = 2..=10).
     ModelCrate {
         package: "fmu-controller",
         lib: "fmu_controller",

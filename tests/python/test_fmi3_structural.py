@@ -4,7 +4,7 @@ Mode, first, since n is the first variable after time), simulates it in Co-Simul
 Exchange, and the arrays have n elements; the results equal the FMI 2.0 archives
 PendulumChain_n2 / _n6 (Co-Simulation bit for bit, Model Exchange under the same CVODE run to
 1e-12). A size the FMU does not declare and n set after initialisation are refused.
-The same for the FMI 3.0 RiseController (structural n, sizes 2..=6): with n = 2 and n = 6 its
+The same for the FMI 3.0 RiseController (structural n, sizes 2..=10): with n = 2 and n = 6 its
 outputs equal the FMI 2.0 archives RiseController_n2 / _n6 bit for bit, in Co-Simulation and
 Model Exchange.
 
