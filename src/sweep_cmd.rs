@@ -357,15 +357,14 @@ pub fn run(args: SweepArgs) -> Result<(), Failure> {
         names,
     } = setup;
     if args.certificate {
-        let certificate = rise_cosim::sweep_certificate::certificate_metric(
+        let certificate = rise_cosim::sweep_certificate::certificate_metric_or_reason(
             names.iter().map(String::as_str),
         )
-        .ok_or_else(|| {
+        .map_err(|why| {
             Failure::new(
                 Exit::Load,
                 format!(
-                    "--certificate: {} is not the closed loop (it needs the plant's and the \
-                     controller's parameters, instances `plant` and `controller`)",
+                    "--certificate: no certificate for {}: {why}",
                     spec.system.display()
                 ),
             )

@@ -7,8 +7,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use certificate::Gains;
-use rise_cosim::tune_opt::{self, BoundSetting, Candidate, Request};
+use rise_cosim::tune_opt::{self, BoundSetting, Candidate, GainFile, Request};
 
 use crate::{Exit, Failure, certificate_settings};
 
@@ -129,12 +128,13 @@ pub struct TuneArgs {
     quiet: bool,
 }
 
-/// The gains of an .ssv of controller parameters, over the FMU's defaults.
-fn gains_from_ssv(flag: &str, file: &str) -> Result<Gains, Failure> {
+/// The gains of an .ssv of controller parameters (over the FMU's defaults once the loop's
+/// number of joints is known).
+fn gains_from_ssv(flag: &str, file: &str) -> Result<GainFile, Failure> {
     let bad = |m: String| Failure::new(Exit::Load, format!("{flag} {file}: {m}"));
     let path = PathBuf::from(file);
     let params = cosim::ssp::read_ssv(&path, &path).map_err(|e| bad(e.to_string()))?;
-    let mut items: Vec<String> = Vec::new();
+    let mut values = Vec::new();
     for p in &params {
         let value = match &p.value {
             cosim::ssp::ParameterValue::Real { value, .. } => *value,
@@ -148,7 +148,25 @@ fn gains_from_ssv(flag: &str, file: &str) -> Result<Gains, Failure> {
                 )));
             }
         };
-        let base = p.name.split('[').next().unwrap_or(&p.name);
+        let at = format!("{}:{}", p.file.display(), p.line);
+        let (base, joint) = match p.name.split_once('[') {
+            Some((base, i)) => match i.strip_suffix(']').and_then(|i| i.parse::<usize>().ok()) {
+                Some(i) if i >= 1 && base != "alpha" => (base, Some(i)),
+                _ => {
+                    return Err(bad(format!(
+                        "parameter `{}`: bad index (expected NAME[1], NAME[2], ...) ({at})",
+                        p.name
+                    )));
+                }
+            },
+            None if p.name == "alpha" => ("alpha", None),
+            None => {
+                return Err(bad(format!(
+                    "parameter `{}` needs an index [i] (only alpha is one value) ({at})",
+                    p.name
+                )));
+            }
+        };
         if !tune_opt::GAIN_NAMES.contains(&base) {
             return Err(bad(format!(
                 "parameter `{}` is not one of the gains {} ({}:{})",
@@ -158,11 +176,12 @@ fn gains_from_ssv(flag: &str, file: &str) -> Result<Gains, Failure> {
                 p.line
             )));
         }
-        items.push(format!("controller.{}={value}", p.name));
+        values.push((base.to_owned(), joint, value, at));
     }
-    let items: Vec<&str> = items.iter().map(String::as_str).collect();
-    let s = certificate::cli::settings(&items).map_err(bad)?;
-    Ok(s.problem.gains)
+    Ok(GainFile {
+        origin: format!("{flag} {file}"),
+        values,
+    })
 }
 
 /// Runs `rise-cosim tune`.
@@ -292,7 +311,7 @@ pub fn run(a: TuneArgs) -> Result<(), Failure> {
         out!("{}", tune_opt::format_text(&outcome));
     }
     if let Some(path) = &a.ssv {
-        std::fs::write(path, certificate::tune::ssv(&tuned, "tuned-optimized"))
+        std::fs::write(path, certificate::tune::ssv_n(&tuned, "tuned-optimized"))
             .map_err(|e| Failure::new(Exit::Load, format!("write {}: {e}", path.display())))?;
         if !a.json {
             outln!("wrote {}", path.display());

@@ -10,8 +10,15 @@
 //!   sets) and its runs are made by [`cosim::sweep`] on `jobs` workers. Every candidate runs
 //!   the same draws (common random numbers: a draw depends only on the seed, the sample and
 //!   the variable), so two candidates differ only by their gains.
+//! - **The loop.** Any closed loop whose `controller` is a RiseController of n joints (its
+//!   number of `K1[i]` variables): the paper's ClosedLoop.ssp (n = 3), Chain6Loop.ssp
+//!   (n = 6), ArmLoop.ssp (n = 2). The certificate is that of the loop's plant when
+//!   Proposition 1 covers it (PendulumPlant; a PendulumChain of n: the n-joint conditions of
+//!   `certificate::joints`); for the TwoLinkArm (M depends on q) it cannot be evaluated: the
+//!   report says so, `--q-box` is refused, and the tuning uses the TV(u) budget and the error
+//!   metric only.
 //! - **What is tuned.** α, K1, K2, K3, K_I, K_rho, diagonal: one value per gain shared by the
-//!   three joints (the default), or one per joint (`per_joint`); α is one value either way.
+//!   n joints (the default), or one per joint (`per_joint`); α is one value either way.
 //!   Each gain lies in bounds [lo, hi] ([`DEFAULT_BOUNDS`], overridden by the spec's
 //!   `[tune.bounds]`, overridden by `--bound`); lo = hi fixes it. The search works on
 //!   x ∈ [0, 1] per tuned value, logarithmic in the gain when lo > 0, linear when lo = 0.
@@ -60,11 +67,13 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use certificate::bounds::ClassBounds;
 use certificate::cli::{LawSetting, settings};
+use certificate::joints::{ChainProblem, GainsN, chain_settings};
 use certificate::signals::signal_norms;
 use certificate::tune::inflate;
 use certificate::{
-    Certificate, Gains, GridOptions, PlantBounds, Problem, Scalars, certified_box, evaluate,
+    Certificate, GridOptions, PlantBounds, Problem, Scalars, certified_box, evaluate,
 };
 use cosim::master::Options;
 use cosim::sweep::spec::{SetEntry, SpecValue};
@@ -74,10 +83,12 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::report::{PAPER_METRICS, paper_sweep_metric};
-use crate::sweep_certificate::{CERTIFICATE_METRICS, certificate_metric, run_settings};
+use crate::sweep_certificate::{
+    CERTIFICATE_METRICS, CertLoop, CertPlant, certificate_metric, controller_joints, settings_of,
+};
 use crate::sweep_report::quantile;
 
-/// The tuned gains, by their controller variable names (arrays `NAME[1]..NAME[3]` but α).
+/// The tuned gains, by their controller variable names (arrays `NAME[1]..NAME[n]` but α).
 pub const GAIN_NAMES: [&str; 6] = ["alpha", "K1", "K2", "K3", "K_I", "K_rho"];
 
 /// The default bounds of each gain of [`GAIN_NAMES`]: wide enough to hold the paper's gains
@@ -217,10 +228,45 @@ pub struct Request {
     /// Workers.
     pub jobs: usize,
     /// Other gain sets to report beside the start and the result: (name, gains).
-    pub compare: Vec<(String, Gains)>,
+    pub compare: Vec<(String, GainFile)>,
     /// Where the search starts (default: the starting gains); the TV(u) limit stays the
     /// starting gains'. It is evaluated as the second candidate.
-    pub initial: Option<Gains>,
+    pub initial: Option<GainFile>,
+}
+
+/// A gain set read from a file (an .ssv of controller gains): `alpha` and `NAME[i]` values
+/// over the controller FMU's defaults, sized when the loop's number of joints is known.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GainFile {
+    /// The file, for messages.
+    pub origin: String,
+    /// (`alpha` or one of [`GAIN_NAMES`]' arrays, joint 1-based (`None` for α), value,
+    /// where in the file).
+    pub values: Vec<(String, Option<usize>, f64, String)>,
+}
+
+impl GainFile {
+    /// The gains for a controller of `n` joints: the FMU's defaults with the file's values.
+    pub fn gains(&self, n: usize) -> Result<GainsN, String> {
+        let mut g = GainsN::defaults(n);
+        for (name, joint, v, at) in &self.values {
+            match (name.as_str(), joint) {
+                ("alpha", None) => g.alpha = *v,
+                (base, Some(i)) if (1..=n).contains(i) => match g.array_mut(base) {
+                    Some(a) => a[i - 1] = *v,
+                    None => return Err(format!("{}: `{name}` is not a gain ({at})", self.origin)),
+                },
+                _ => {
+                    return Err(format!(
+                        "{}: `{name}{}` is not a gain of a controller of {n} joints ({at})",
+                        self.origin,
+                        joint.map(|i| format!("[{i}]")).unwrap_or_default()
+                    ));
+                }
+            }
+        }
+        Ok(g)
+    }
 }
 
 /// The spec's `[tune]` table.
@@ -369,37 +415,27 @@ impl Dimension {
 }
 
 /// The gain `k` of [`GAIN_NAMES`] on each joint.
-fn gain_values(g: &Gains, k: usize) -> [f64; 3] {
+fn gain_values(g: &GainsN, k: usize) -> Vec<f64> {
     match k {
-        0 => [g.alpha; 3],
-        1 => g.k1,
-        2 => g.k2,
-        3 => g.k3,
-        4 => g.k_i,
-        _ => g.k_rho,
+        0 => vec![g.alpha; g.n()],
+        _ => g.array(GAIN_NAMES[k]).expect("GAIN_NAMES' arrays").to_vec(),
     }
 }
 
-fn set_gain(g: &mut Gains, k: usize, joint: Option<usize>, v: f64) {
-    let arr = match k {
-        0 => {
-            g.alpha = v;
-            return;
-        }
-        1 => &mut g.k1,
-        2 => &mut g.k2,
-        3 => &mut g.k3,
-        4 => &mut g.k_i,
-        _ => &mut g.k_rho,
-    };
+fn set_gain(g: &mut GainsN, k: usize, joint: Option<usize>, v: f64) {
+    if k == 0 {
+        g.alpha = v;
+        return;
+    }
+    let arr = g.array_mut(GAIN_NAMES[k]).expect("GAIN_NAMES' arrays");
     match joint {
         Some(i) => arr[i] = v,
-        None => *arr = [v; 3],
+        None => arr.iter_mut().for_each(|x| *x = v),
     }
 }
 
 /// The gains as `controller.NAME[i]` settings.
-pub fn gain_settings(g: &Gains) -> Vec<(String, f64)> {
+pub fn gain_settings(g: &GainsN) -> Vec<(String, f64)> {
     let mut out = vec![("controller.alpha".to_owned(), g.alpha)];
     for (k, name) in GAIN_NAMES.iter().enumerate().skip(1) {
         for (i, v) in gain_values(g, k).iter().enumerate() {
@@ -409,46 +445,55 @@ pub fn gain_settings(g: &Gains) -> Vec<(String, f64)> {
     out
 }
 
+/// The names of the gains of a controller of `n` joints (`controller.alpha`,
+/// `controller.K1[1]`, …), in [`gain_settings`]' order.
+fn gain_parameters(n: usize) -> Vec<String> {
+    gain_settings(&GainsN::defaults(n))
+        .into_iter()
+        .map(|(name, _)| name)
+        .collect()
+}
+
 /// The gains as one JSON-friendly record.
-#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, PartialEq)]
 #[allow(non_snake_case)]
 pub struct GainValues {
     /// α.
     pub alpha: f64,
     /// K1 per joint.
-    pub K1: [f64; 3],
+    pub K1: Vec<f64>,
     /// K2 per joint.
-    pub K2: [f64; 3],
+    pub K2: Vec<f64>,
     /// K3 per joint.
-    pub K3: [f64; 3],
+    pub K3: Vec<f64>,
     /// K_I per joint.
-    pub K_I: [f64; 3],
+    pub K_I: Vec<f64>,
     /// K_rho per joint.
-    pub K_rho: [f64; 3],
+    pub K_rho: Vec<f64>,
 }
 
-impl From<&Gains> for GainValues {
-    fn from(g: &Gains) -> Self {
+impl From<&GainsN> for GainValues {
+    fn from(g: &GainsN) -> Self {
         GainValues {
             alpha: g.alpha,
-            K1: g.k1,
-            K2: g.k2,
-            K3: g.k3,
-            K_I: g.k_i,
-            K_rho: g.k_rho,
+            K1: g.k1.clone(),
+            K2: g.k2.clone(),
+            K3: g.k3.clone(),
+            K_I: g.k_i.clone(),
+            K_rho: g.k_rho.clone(),
         }
     }
 }
 
-impl From<&GainValues> for Gains {
+impl From<&GainValues> for GainsN {
     fn from(g: &GainValues) -> Self {
-        Gains {
+        GainsN {
             alpha: g.alpha,
-            k1: g.K1,
-            k2: g.K2,
-            k3: g.K3,
-            k_i: g.K_I,
-            k_rho: g.K_rho,
+            k1: g.K1.clone(),
+            k2: g.K2.clone(),
+            k3: g.K3.clone(),
+            k_i: g.K_I.clone(),
+            k_rho: g.K_rho.clone(),
         }
     }
 }
@@ -526,14 +571,15 @@ pub struct DrawReport {
     pub ok: usize,
     /// The paper's five metrics.
     pub metrics: Vec<MetricStats>,
-    /// Runs certified over the whole torus (their own plant).
-    pub cert_global: usize,
+    /// Runs certified over the whole torus (their own plant); `None` when Proposition 1
+    /// does not cover the plant.
+    pub cert_global: Option<usize>,
     /// Runs certified over the box they stayed in.
-    pub cert_own_box: usize,
+    pub cert_own_box: Option<usize>,
     /// Runs certified over |q_i| ≤ R with the margin (with a box only).
     pub cert_q_box: Option<usize>,
     /// Runs with some certified box.
-    pub with_certified_box: usize,
+    pub with_certified_box: Option<usize>,
     /// The smallest certified box over the runs that have one \[rad\] (π: global).
     pub min_certified_box: Option<f64>,
     /// Each run's max_abs_e_last5s (NaN for a run that did not end ok), in run order.
@@ -588,6 +634,12 @@ pub struct Outcome {
     pub max_tv_ratio: f64,
     /// The budget asked.
     pub budget: usize,
+    /// The controller's number of joints.
+    #[serde(skip)]
+    pub joints: usize,
+    /// Why the certificate is not evaluated (a plant Proposition 1 does not cover), if so.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub certificate_not_evaluated: Option<String>,
     /// The search coordinates.
     pub dimensions: Vec<Dimension>,
     /// Every candidate, in order (the start first).
@@ -610,8 +662,8 @@ pub struct Outcome {
 
 impl Outcome {
     /// The tuned gains.
-    pub fn tuned(&self) -> Gains {
-        Gains::from(&self.history[self.best].gains)
+    pub fn tuned(&self) -> GainsN {
+        GainsN::from(&self.history[self.best].gains)
     }
 }
 
@@ -652,11 +704,25 @@ fn stats(name: &str, values: &[f64]) -> MetricStats {
     }
 }
 
-/// Per run, what the certificate needs: its problem (None for the sliding-mode law or an
-/// external reference) and, with a box, the inflated scalars over it.
+/// A run's certificate problem: the paper's plant, or a chain of n.
+enum CertProblem {
+    Pendulum(Problem),
+    Chain(Box<ChainProblem>),
+}
+
+/// The constants over the box |q_i| ≤ R of one run, inflated by the margin (the plant's) or
+/// to be evaluated with it (a chain's).
+enum Boxed {
+    Pendulum(Scalars),
+    Chain(ClassBounds),
+}
+
+/// Per run, what the certificate needs: its problem (None for the sliding-mode law, an
+/// external reference, or a plant Proposition 1 does not cover) and, with a box, the
+/// constants over it.
 struct RunCertificate {
-    problem: Option<Problem>,
-    boxed: Option<Scalars>,
+    problem: Option<CertProblem>,
+    boxed: Option<Boxed>,
 }
 
 /// How far a failed condition is from holding: ln(1 + (rhs − lhs) / max(|rhs|, 1)). Zero at
@@ -681,16 +747,18 @@ struct Tuner<'a> {
     jobs: usize,
     dims: Vec<Dimension>,
     /// The spec's gains: the first candidate, whose p95 TV(u) sets the limit.
-    start: Gains,
+    start: GainsN,
     /// What every candidate has where the search does not move it (fixed gains).
-    base: Gains,
+    base: GainsN,
     q_box: Option<f64>,
     margin: f64,
+    /// The certificate's view of the loop, or why Proposition 1 does not cover it.
+    cert: Result<CertLoop, String>,
 }
 
 impl<'a> Tuner<'a> {
     /// The spec with the gains in `[set]`.
-    fn with_gains(spec: &Spec, gains: &Gains) -> Spec {
+    fn with_gains(spec: &Spec, gains: &GainsN) -> Spec {
         let mut s = spec.clone();
         let settings = gain_settings(gains);
         s.set
@@ -713,7 +781,7 @@ impl<'a> Tuner<'a> {
     }
 
     /// Runs a gain set on a draw with `metrics`.
-    fn run(&self, spec: &Spec, gains: &Gains, metrics: Vec<Metric>) -> Result<Runs, String> {
+    fn run(&self, spec: &Spec, gains: &GainsN, metrics: Vec<Metric>) -> Result<Runs, String> {
         let plan = self.plan(Self::with_gains(spec, gains), metrics)?;
         let names = plan.metric_names();
         let offset = cosim::sweep::table::FIXED_COLUMNS.len() + plan.variables().len();
@@ -740,18 +808,48 @@ impl<'a> Tuner<'a> {
         })
     }
 
+    /// A run's certificate problem from its settings; `None` for the sliding-mode law or an
+    /// external reference.
+    fn problem(cert: &CertLoop, items: &[String]) -> Result<Option<CertProblem>, String> {
+        let items: Vec<&str> = items.iter().map(String::as_str).collect();
+        Ok(match cert.plant {
+            CertPlant::Pendulum => {
+                let s = settings(&items)?;
+                (s.law == LawSetting::Rise && !s.external_reference)
+                    .then(|| CertProblem::Pendulum(s.problem))
+            }
+            CertPlant::Chain(n) => {
+                let s = chain_settings(n, &items)?;
+                if s.law == LawSetting::Rise && !s.external_reference {
+                    Some(CertProblem::Chain(Box::new(ChainProblem::new(&s)?)))
+                } else {
+                    None
+                }
+            }
+        })
+    }
+
     /// The certificate's data of every run of a draw.
     fn certificates(&self, spec: &Spec) -> Result<Vec<RunCertificate>, String> {
         let plan = self.plan(spec.clone(), Vec::new())?;
-        let problems: Vec<Option<Problem>> = plan
+        let Ok(cert) = &self.cert else {
+            return Ok(plan
+                .ids(None)
+                .iter()
+                .map(|_| RunCertificate {
+                    problem: None,
+                    boxed: None,
+                })
+                .collect());
+        };
+        let problems: Vec<Option<CertProblem>> = plan
             .ids(None)
             .iter()
             .map(|&r| {
-                let items = run_settings(self.system, &plan.bindings(r))
+                let items = cert
+                    .run_settings(self.system, &plan.bindings(r))
                     .ok_or("the closed loop lacks a variable the certificate reads")?;
-                let items: Vec<&str> = items.iter().map(String::as_str).collect();
-                let s = settings(&items).map_err(|e| format!("run {r}: {e}"))?;
-                Ok((s.law == LawSetting::Rise && !s.external_reference).then_some(s.problem))
+                Self::problem(cert, &items).map_err(|e| format!("run {r}: {e}"))
             })
             .collect::<Result<_, String>>()?;
         let (q_box, margin) = (self.q_box, self.margin);
@@ -759,10 +857,16 @@ impl<'a> Tuner<'a> {
             .into_par_iter()
             .map(|problem| {
                 let boxed = match (&problem, q_box) {
-                    (Some(p), Some(r)) => {
+                    (Some(CertProblem::Pendulum(p)), Some(r)) => {
                         let bounds = PlantBounds::new(&p.plant, r.min(PI), GridOptions::coarse());
                         let norms = signal_norms(&p.reference, &p.disturbance);
-                        Some(inflate(&Scalars::new(&bounds.constants(), norms), margin))
+                        Some(Boxed::Pendulum(inflate(
+                            &Scalars::new(&bounds.constants(), norms),
+                            margin,
+                        )))
+                    }
+                    (Some(CertProblem::Chain(p)), Some(r)) => {
+                        Some(Boxed::Chain(p.bounds(r.min(PI), GridOptions::coarse())))
                     }
                     _ => None,
                 };
@@ -772,13 +876,23 @@ impl<'a> Tuner<'a> {
     }
 
     /// (runs certified over the box with the margin, mean violation) of a gain set.
-    fn box_verdict(gains: &Gains, certs: &[RunCertificate]) -> (usize, f64) {
+    fn box_verdict(gains: &GainsN, certs: &[RunCertificate], margin: f64) -> (usize, f64) {
+        let three = gains.to_gains::<3>();
         let mut certified = 0;
         let mut violation = 0.0;
         for c in certs {
-            match &c.boxed {
-                Some(s) => {
-                    let e = evaluate(gains, s);
+            let e = match (&c.boxed, &c.problem) {
+                (Some(Boxed::Pendulum(s)), _) => Some(evaluate(
+                    &three.expect("the paper's plant has three joints"),
+                    s,
+                )),
+                (Some(Boxed::Chain(b)), Some(CertProblem::Chain(p))) => {
+                    Some(p.evaluate(gains, b, Some(margin)))
+                }
+                _ => None,
+            };
+            match e {
+                Some(e) => {
                     if e.holds {
                         certified += 1;
                     } else {
@@ -798,8 +912,8 @@ impl<'a> Tuner<'a> {
         (certified, violation / certs.len().max(1) as f64)
     }
 
-    fn gains_of(&self, x: &[f64]) -> Gains {
-        let mut g = self.base;
+    fn gains_of(&self, x: &[f64]) -> GainsN {
+        let mut g = self.base.clone();
         for (d, &xi) in self.dims.iter().zip(x) {
             set_gain(&mut g, d.gain, d.joint, d.value(xi));
         }
@@ -810,7 +924,7 @@ impl<'a> Tuner<'a> {
     fn report(
         &self,
         name: &str,
-        gains: &Gains,
+        gains: &GainsN,
         certs: [&[RunCertificate]; 2],
     ) -> Result<GainReport, String> {
         let mut draws = Vec::new();
@@ -818,18 +932,23 @@ impl<'a> Tuner<'a> {
             let mut metrics = vec![self.paper_metric()];
             metrics.extend(certificate_metric(self.names.iter().map(String::as_str)));
             let runs = self.run(spec, gains, metrics)?;
-            let count = |name: &str| runs.column(name).iter().filter(|&&v| v == 1.0).count();
+            let covered = self.cert.is_ok();
+            let count = |name: &str| {
+                covered.then(|| runs.column(name).iter().filter(|&&v| v == 1.0).count())
+            };
             let boxes: Vec<Option<f64>> = certs
                 .par_iter()
-                .map(|c| {
-                    let p = c.problem.as_ref()?;
-                    let problem = Problem {
-                        gains: *gains,
-                        grid: GridOptions::coarse(),
-                        ..p.clone()
-                    };
-                    let norms = signal_norms(&p.reference, &p.disturbance);
-                    certified_box(&problem, &norms, p.reference.extent())
+                .map(|c| match c.problem.as_ref()? {
+                    CertProblem::Pendulum(p) => {
+                        let problem = Problem {
+                            gains: gains.to_gains::<3>().expect("three joints"),
+                            grid: GridOptions::coarse(),
+                            ..p.clone()
+                        };
+                        let norms = signal_norms(&p.reference, &p.disturbance);
+                        certified_box(&problem, &norms, p.reference.extent())
+                    }
+                    CertProblem::Chain(p) => p.certified_box(gains, GridOptions::coarse()),
                 })
                 .collect();
             draws.push(DrawReport {
@@ -842,8 +961,10 @@ impl<'a> Tuner<'a> {
                     .collect(),
                 cert_global: count(CERTIFICATE_METRICS[0]),
                 cert_own_box: count(CERTIFICATE_METRICS[1]),
-                cert_q_box: self.q_box.map(|_| Self::box_verdict(gains, certs).0),
-                with_certified_box: boxes.iter().flatten().count(),
+                cert_q_box: self
+                    .q_box
+                    .map(|_| Self::box_verdict(gains, certs, self.margin).0),
+                with_certified_box: covered.then(|| boxes.iter().flatten().count()),
                 min_certified_box: boxes.iter().flatten().copied().reduce(f64::min),
                 errors: runs.column(OBJECTIVE),
             });
@@ -860,24 +981,30 @@ impl<'a> Tuner<'a> {
     }
 
     /// The certified box of the nominal plant (the spec without samples, grid point 0),
-    /// with the default grid, as `rise-cosim gains`.
-    fn nominal_box(&self, gains: &Gains) -> Result<Option<f64>, String> {
+    /// with the default grid, as `rise-cosim gains`; `None` also when Proposition 1 does not
+    /// cover the plant.
+    fn nominal_box(&self, gains: &GainsN) -> Result<Option<f64>, String> {
+        let Ok(cert) = &self.cert else {
+            return Ok(None);
+        };
         let mut spec = self.tuning.clone();
         spec.sample.clear();
         spec.samples = 1;
         let plan = self.plan(spec, Vec::new())?;
-        let items = run_settings(self.system, &plan.bindings(0))
+        let items = cert
+            .run_settings(self.system, &plan.bindings(0))
             .ok_or("the closed loop lacks a variable the certificate reads")?;
-        let items: Vec<&str> = items.iter().map(String::as_str).collect();
-        let s = settings(&items)?;
-        if s.law != LawSetting::Rise || s.external_reference {
-            return Ok(None);
-        }
-        Ok(Certificate::new(&Problem {
-            gains: *gains,
-            ..s.problem
+        Ok(match Self::problem(cert, &items)? {
+            None => None,
+            Some(CertProblem::Pendulum(p)) => {
+                Certificate::new(&Problem {
+                    gains: gains.to_gains::<3>().expect("three joints"),
+                    ..p
+                })
+                .certified_box
+            }
+            Some(CertProblem::Chain(p)) => p.certified_box(gains, GridOptions::default()),
         })
-        .certified_box)
     }
 }
 
@@ -922,15 +1049,30 @@ pub fn optimize(
         baseline,
         names,
     } = crate::sweep_setup::load(&spec, &req.spec).map_err(|e| e.to_string())?;
+    let joints = controller_joints(names.iter().map(String::as_str));
     if paper_sweep_metric(names.iter().map(String::as_str)).is_none()
-        || certificate_metric(names.iter().map(String::as_str)).is_none()
+        || joints == 0
+        || gain_parameters(joints)
+            .iter()
+            .any(|g| !names.iter().any(|n| n == g))
     {
         return Err(format!(
-            "{}: tune --optimize needs the closed loop (instances `plant` and `controller` with \
-             the paper's variables), as target/fmu/ClosedLoop.ssp",
+            "{}: tune --optimize needs a closed loop whose `controller` is a RiseController of \
+             n joints (its gains alpha, K1[i] .. K_rho[i], its e[i] and u[i]), as \
+             target/fmu/ClosedLoop.ssp, ArmLoop.ssp or Chain6Loop.ssp",
             spec.system.display()
         ));
     }
+    let cert = CertLoop::of(names.iter().map(String::as_str)).and_then(|c| {
+        if c.joints() == joints {
+            Ok(c)
+        } else {
+            Err(format!(
+                "the plant has {} joints but the controller {joints}",
+                c.joints()
+            ))
+        }
+    });
 
     // The settings: flags over the spec's [tune] over the defaults.
     let seed = req.seed.unwrap_or(spec.seed);
@@ -945,6 +1087,13 @@ pub fn optimize(
         && !(r.is_finite() && r > 0.0)
     {
         return Err(format!("--q-box {r}: must be a positive number of radians"));
+    }
+    if let (Some(r), Err(why)) = (q_box, &cert) {
+        return Err(format!(
+            "--q-box {r} (or the spec's q_box): the certificate constraint cannot be evaluated \
+             for {}: {why}. Tune without it (the TV(u) budget and the error metric only)",
+            spec.system.display()
+        ));
     }
     let max_tv_ratio = req.max_tv_ratio.or(opts.max_tv_ratio).unwrap_or(1.0);
     if !(max_tv_ratio.is_finite() && max_tv_ratio > 0.0) {
@@ -975,10 +1124,11 @@ pub fn optimize(
         names,
         jobs: req.jobs.max(1),
         dims: Vec::new(),
-        start: Gains::default(),
-        base: Gains::default(),
+        start: GainsN::defaults(joints),
+        base: GainsN::defaults(joints),
         q_box,
         margin,
+        cert,
     };
     let plan = tuner.plan(tuner.tuning.clone(), vec![tuner.paper_metric()])?;
     if plan.experiment().stop_time() <= 10.0 + 1e-9 {
@@ -989,19 +1139,25 @@ pub fn optimize(
         ));
     }
     // The starting gains: what the spec's runs use.
-    let items = run_settings(&system, &plan.bindings(0))
-        .ok_or("the closed loop lacks a variable the certificate reads")?;
-    let items: Vec<&str> = items.iter().map(String::as_str).collect();
-    tuner.start = settings(&items)?.problem.gains;
-    tuner.base = req.initial.unwrap_or(tuner.start);
+    let items = settings_of(&system, &plan.bindings(0), &gain_parameters(joints))
+        .ok_or("the closed loop lacks one of the controller's gains")?;
+    tuner.start = start_gains(joints, &items)?;
+    let initial = req.initial.as_ref().map(|f| f.gains(joints)).transpose()?;
+    tuner.base = initial.clone().unwrap_or_else(|| tuner.start.clone());
     drop(plan);
 
     let mut notes = Vec::new();
+    if let Err(why) = &tuner.cert {
+        notes.push(format!(
+            "the certificate is not evaluated for this loop: {why}; the gains are tuned with the \
+             TV(u) budget and the error metric only (no stability guarantee)"
+        ));
+    }
     let mut dims = Vec::new();
     let mut x0 = Vec::new();
     for (k, name) in GAIN_NAMES.iter().enumerate() {
         let (lo, hi) = bounds[k];
-        let start = gain_values(req.initial.as_ref().unwrap_or(&tuner.start), k);
+        let start = gain_values(initial.as_ref().unwrap_or(&tuner.start), k);
         if lo == hi {
             // Fixed: every candidate has it at that value (the start keeps its own).
             set_gain(&mut tuner.base, k, None, lo);
@@ -1010,12 +1166,12 @@ pub fn optimize(
             }
             continue;
         }
-        let joints: Vec<Option<usize>> = if per_joint && k > 0 {
-            (0..3).map(Some).collect()
+        let coordinates: Vec<Option<usize>> = if per_joint && k > 0 {
+            (0..joints).map(Some).collect()
         } else {
             vec![None]
         };
-        for joint in joints {
+        for joint in coordinates {
             let d = Dimension {
                 name: match joint {
                     Some(i) => format!("{name}[{}]", i + 1),
@@ -1029,8 +1185,10 @@ pub fn optimize(
             };
             let v = match joint {
                 Some(i) => start[i],
-                None if d.log => (start.iter().map(|v| v.max(lo).ln()).sum::<f64>() / 3.0).exp(),
-                None => start.iter().sum::<f64>() / 3.0,
+                None if d.log => {
+                    (start.iter().map(|v| v.max(lo).ln()).sum::<f64>() / joints as f64).exp()
+                }
+                None => start.iter().sum::<f64>() / joints as f64,
             };
             if start.iter().any(|&s| s < lo || s > hi) {
                 notes.push(format!(
@@ -1070,7 +1228,7 @@ pub fn optimize(
 
     // The start: evaluation 0, which sets the TV(u) limit.
     let search_started = Instant::now();
-    let evaluate_gains = |gains: &Gains| -> Result<Candidate, String> {
+    let evaluate_gains = |gains: &GainsN| -> Result<Candidate, String> {
         let runs = tuner.run(&tuner.tuning, gains, vec![tuner.paper_metric()])?;
         let (err, tv) = (runs.column(OBJECTIVE), runs.column(TV));
         let failed = err
@@ -1080,7 +1238,7 @@ pub fn optimize(
             .count();
         let (certified, cert_violation) = match q_box {
             Some(_) => {
-                let (c, v) = Tuner::box_verdict(gains, &tuning_certs);
+                let (c, v) = Tuner::box_verdict(gains, &tuning_certs, margin);
                 (Some(c), v)
             }
             None => (None, 0.0),
@@ -1186,7 +1344,7 @@ pub fn optimize(
             "no candidate met every constraint: the result is the least violating one".to_owned(),
         );
     }
-    let tuned = Gains::from(&history[best].gains);
+    let tuned = GainsN::from(&history[best].gains);
     for d in &tuner.dims {
         let v = gain_values(&tuned, d.gain)[d.joint.unwrap_or(0)];
         for (edge, b) in [("lower", d.lo), ("upper", d.hi)] {
@@ -1205,7 +1363,7 @@ pub fn optimize(
         tuner.report("tuned", &tuned, certs)?,
     ];
     for (name, gains) in &req.compare {
-        sets.push(tuner.report(name, gains, certs)?);
+        sets.push(tuner.report(name, &gains.gains(joints)?, certs)?);
     }
     Ok(Outcome {
         spec: req.spec.clone(),
@@ -1216,6 +1374,8 @@ pub fn optimize(
         per_joint,
         q_box,
         margin,
+        joints,
+        certificate_not_evaluated: tuner.cert.as_ref().err().cloned(),
         tv_limit,
         max_tv_ratio,
         budget,
@@ -1231,8 +1391,37 @@ pub fn optimize(
     })
 }
 
+/// The starting gains from `controller.NAME=value` settings (every one of [`gain_settings`]'
+/// names for `n` joints).
+fn start_gains(n: usize, items: &[String]) -> Result<GainsN, String> {
+    let mut g = GainsN::defaults(n);
+    for item in items {
+        let (name, value) = item.split_once('=').unwrap_or((item, ""));
+        let v: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{item}`: `{value}` is not a number"))?;
+        let var = name.trim_start_matches("controller.");
+        match var.split_once('[') {
+            None => g.alpha = v,
+            Some((base, i)) => {
+                let i: usize = i
+                    .trim_end_matches(']')
+                    .parse()
+                    .map_err(|_| format!("`{item}`: bad index"))?;
+                let k = GAIN_NAMES
+                    .iter()
+                    .position(|n| *n == base)
+                    .ok_or_else(|| format!("`{item}`: not a gain"))?;
+                set_gain(&mut g, k, Some(i - 1), v);
+            }
+        }
+    }
+    Ok(g)
+}
+
 /// The gains as `--set controller.NAME=value` arguments, one a line.
-pub fn set_lines(g: &Gains) -> Vec<String> {
+pub fn set_lines(g: &GainsN) -> Vec<String> {
     gain_settings(g)
         .into_iter()
         .map(|(n, v)| format!("--set {n}={v}"))
@@ -1240,7 +1429,7 @@ pub fn set_lines(g: &Gains) -> Vec<String> {
 }
 
 /// The gains as a sweep spec's `[set]` table.
-pub fn spec_set_table(g: &Gains) -> String {
+pub fn spec_set_table(g: &GainsN) -> String {
     let mut out = String::from("[set]\n");
     for (n, v) in gain_settings(g) {
         out.push_str(&format!("\"{n}\" = {v:?}\n"));
@@ -1265,11 +1454,12 @@ fn box_text(b: Option<f64>) -> String {
 }
 
 fn gains_text(g: &GainValues) -> String {
-    let a = |v: &[f64; 3]| {
-        if v[0] == v[1] && v[1] == v[2] {
+    let a = |v: &[f64]| {
+        if v.iter().all(|x| *x == v[0]) {
             format!("{:.4}", v[0])
         } else {
-            format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2])
+            let each: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
+            format!("({})", each.join(", "))
         }
     };
     format!(
@@ -1377,6 +1567,13 @@ pub fn format_text(o: &Outcome) -> String {
             }
             let _ = writeln!(s);
         }
+        if o.certificate_not_evaluated.is_some() {
+            let _ = writeln!(
+                s,
+                "certificate: not evaluated (Proposition 1 does not cover this loop: see the note)"
+            );
+            continue;
+        }
         let _ = writeln!(
             s,
             "certificate (runs of {}): global / own box{} / some box; smallest certified box",
@@ -1392,29 +1589,37 @@ pub fn format_text(o: &Outcome) -> String {
             } else {
                 &set.validation
             };
+            let count = |c: Option<usize>| c.unwrap_or_default();
             let _ = writeln!(
                 s,
                 "  {:<8} {:>3} / {:>3}{} / {:>3}; {}",
                 set.name,
-                d.cert_global,
-                d.cert_own_box,
+                count(d.cert_global),
+                count(d.cert_own_box),
                 d.cert_q_box
                     .map(|c| format!(" / {c:>3}"))
                     .unwrap_or_default(),
-                d.with_certified_box,
+                count(d.with_certified_box),
                 box_text(d.min_certified_box)
             );
         }
     }
     let _ = writeln!(s);
-    let _ = writeln!(s, "certified box of the nominal plant (rise-cosim gains):");
-    for set in &o.sets {
+    if o.certificate_not_evaluated.is_some() {
         let _ = writeln!(
             s,
-            "  {:<8} {}",
-            set.name,
-            box_text(set.nominal_certified_box)
+            "certified box of the nominal plant: not evaluated (see the note)"
         );
+    } else {
+        let _ = writeln!(s, "certified box of the nominal plant (rise-cosim gains):");
+        for set in &o.sets {
+            let _ = writeln!(
+                s,
+                "  {:<8} {}",
+                set.name,
+                box_text(set.nominal_certified_box)
+            );
+        }
     }
     let _ = writeln!(s);
     let _ = writeln!(s, "the tuned gains, for simulate:");
@@ -1514,13 +1719,25 @@ mod tests {
 
     #[test]
     fn gains_become_settings() {
-        let g = Gains::default();
+        let g = GainsN::defaults(3);
         let s = gain_settings(&g);
         assert_eq!(s.len(), 16);
         assert_eq!(s[0], ("controller.alpha".to_owned(), g.alpha));
         assert_eq!(s[15], ("controller.K_rho[3]".to_owned(), g.k_rho[2]));
-        let mut h = g;
+        let mut h = g.clone();
         set_gain(&mut h, 5, Some(1), 7.0);
         assert_eq!(h.k_rho, [g.k_rho[0], 7.0, g.k_rho[2]]);
+        // Two joints: 1 + 5 x 2 settings; a shared value sets both.
+        let mut two = GainsN::defaults(2);
+        assert_eq!(gain_settings(&two).len(), 11);
+        set_gain(&mut two, 1, None, 4.0);
+        assert_eq!(two.k1, [4.0, 4.0]);
+        assert_eq!(gain_parameters(2)[10], "controller.K_rho[2]");
+        assert_eq!(
+            start_gains(2, &["controller.K3[2]=7".to_owned()])
+                .unwrap()
+                .k3,
+            [25.0, 7.0]
+        );
     }
 }

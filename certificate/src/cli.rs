@@ -340,76 +340,13 @@ pub fn gains_for(
     }
 }
 
-/// The chain's `plant.*` settings applied to its defaults (the rule of `fmu_chain::physics`);
-/// the other items (the controller's) returned in order.
-fn chain_settings<'a>(
-    n: usize,
-    items: &[&'a str],
-) -> Result<
-    (
-        fmu_chain::ChainParams,
-        fmu_chain::ChainDisturbance,
-        Vec<&'a str>,
-    ),
-    String,
-> {
-    let mut p = fmu_chain::ChainParams::table_one(n);
-    let mut d = fmu_chain::ChainDisturbance::table_one(n);
-    let mut rest = Vec::new();
-    for item in items {
-        let Some((lhs, value)) = item.split_once('=') else {
-            rest.push(*item);
-            continue;
-        };
-        let Some(var) = lhs.strip_prefix("plant.") else {
-            rest.push(*item);
-            continue;
-        };
-        let x = || {
-            value
-                .trim()
-                .parse::<f64>()
-                .map_err(|_| format!("`{item}`: `{value}` is not a number"))
-        };
-        let (mut p_probe, mut d_probe) = (p.clone(), d.clone());
-        if p_probe.set_by_name(var, 0.0) {
-            p.set_by_name(var, x()?);
-        } else if d_probe.set_by_name(var, 0.0) {
-            d.set_by_name(var, x()?);
-        } else {
-            // The chain's other variables (initial state, inputs, tolerance) do not enter the
-            // certificate; anything else is not a variable of this chain.
-            let index_ok = |i: &str| {
-                i.strip_suffix(']')
-                    .and_then(|i| i.parse::<usize>().ok())
-                    .is_some_and(|i| (1..=n).contains(&i))
-            };
-            let other = var == "tolerance"
-                || var.split_once('[').is_some_and(|(base, i)| {
-                    matches!(base, "q0" | "qdot0" | "u" | "d_ext") && index_ok(i)
-                });
-            if !other {
-                return Err(format!(
-                    "`{item}`: `{var}` is not a variable of PendulumChain_n{n} (its parameters: m, m0, \
-                     l, l0, D [1..{n}], k_s, l_s0, l_s1, l_s2, x_s [1..{}], g, dist_amp, dist_omega, \
-                     dist_phase [1..{n}])",
-                    n - 1
-                ));
-            }
-        }
-    }
-    p.validate()?;
-    d.validate()?;
-    Ok((p, d, rest))
-}
-
 fn chain_gains(
     n: usize,
     items: &[&str],
     q_box: Option<f64>,
     as_json: bool,
 ) -> Result<String, String> {
-    let (p, d, rest) = chain_settings(n, items)?;
+    let (p, d, rest) = crate::joints::chain_plant_settings(n, items)?;
     if let (Some(plant), Some(disturbance)) = (p.to_plant(), d.to_plant()) {
         // n = 3: the plant's certificate, the same numbers (the chain's parameters are the
         // plant's; the certificate crate's tests check the chain's constants bit for bit).
@@ -438,27 +375,34 @@ fn chain_gains(
             "--q-box {r}: must be a non-negative number of radians"
         ));
     }
-    let b = crate::ClassBounds::new(
-        &p.prepare(),
-        q_box.unwrap_or(PI),
-        crate::GridOptions::default(),
-    );
     let name = format!("PendulumChain_n{n}");
-    if as_json {
-        return Ok(json::class_bounds(&name, &b) + "\n");
+    let r = q_box.unwrap_or(PI);
+    if !crate::joints::JOINTS.contains(&n) {
+        // Outside the sizes the conditions are dispatched over: the class's constants only.
+        let b = crate::ClassBounds::new(&p.prepare(), r, crate::GridOptions::default());
+        if as_json {
+            return Ok(json::class_bounds(&name, &b) + "\n");
+        }
+        return Ok(format!(
+            "{name}: the paper's class with n = {n} (constant diagonal M, g = dU/dq), so \
+             Properties 1 and 2 hold with these constants:\n{b}\nProposition 1's conditions are \
+             evaluated for n = {}..={} joints only.\n",
+            crate::joints::JOINTS.start(),
+            crate::joints::JOINTS.end()
+        ));
     }
-    let ignored = if rest.is_empty() {
-        String::new()
-    } else {
-        format!(
-            " (the controller settings given are not used: {})",
-            rest.join(" ")
-        )
-    };
-    Ok(format!(
-        "{name}: the paper's class with n = {n} (constant diagonal M, g = dU/dq), so Properties 1 \
-         and 2 hold with these constants:\n{b}\nProposition 1's conditions are not evaluated for \
-         n = {n}: the certificate's conditions and the controller FMU are written for three joints \
-         until the controller has n joints{ignored}.\n"
-    ))
+    let s = crate::joints::chain_settings(n, items)?;
+    let cert = crate::joints::ChainCertificate::new(&s, r, crate::GridOptions::default())?;
+    if as_json {
+        return Ok(json::chain_certificate(&name, &cert) + "\n");
+    }
+    let mut out = String::new();
+    if s.law == LawSetting::SlidingMode {
+        out.push_str("Note: law = SlidingMode is not covered by Proposition 1 (a RISE result); the conditions below are those of the RISE law with these gains.\n");
+    }
+    if s.external_reference {
+        out.push_str("Note: reference = external: its derivatives are unknown, so it is certified as stabilisation (q_d = 0).\n");
+    }
+    out.push_str(&cert.to_string());
+    Ok(out)
 }

@@ -144,7 +144,7 @@ pub fn certificate(c: &Certificate) -> String {
 }
 
 /// The constants of a plant of the class for which Proposition 1's conditions are not
-/// evaluated (a chain of `n ≠ 3`): `rise-cosim gains --plant PendulumChain_n<N> --json`.
+/// evaluated (a chain of `n` outside `joints::JOINTS`): `rise-cosim gains --plant PendulumChain_n<N> --json`.
 pub fn class_bounds(plant: &str, b: &crate::ClassBounds) -> String {
     format!(
         "{{\"plant\": {}, \"n\": {}, \"conditions_evaluated\": false, \"inertia\": {}, \
@@ -164,4 +164,63 @@ pub fn class_bounds(plant: &str, b: &crate::ClassBounds) -> String {
         extremum(&b.g1),
         extremum(&b.g2)
     )
+}
+
+/// The certificate of a chain of `n` joints: `rise-cosim gains --plant PendulumChain_n<N>
+/// --json` (the keys of [`class_bounds`], with `conditions_evaluated` true, then the
+/// conditions' keys of [`certificate`]).
+pub fn chain_certificate(plant: &str, c: &crate::joints::ChainCertificate) -> String {
+    let b = &c.bounds;
+    let s = &c.problem.norms;
+    let e = &c.eval;
+    let list = |items: Vec<String>| format!("[{}]", items.join(", "));
+    let fields = [
+        ("plant", string(plant)),
+        ("n", b.inertia.len().to_string()),
+        ("conditions_evaluated", "true".to_owned()),
+        ("inertia", arr(&b.inertia)),
+        ("friction", arr(&b.friction)),
+        ("lambda_min_m", num(b.lambda_min_m)),
+        ("lambda_max_m", num(b.lambda_max_m)),
+        ("lambda_min_d", num(b.lambda_min_d)),
+        ("lambda_max_d", num(b.lambda_max_d)),
+        ("q_box", num(b.q_box)),
+        ("k_g1", num(b.k_g1)),
+        ("k_g2", num(b.k_g2)),
+        ("g1", extremum(&b.g1)),
+        ("g2", extremum(&b.g2)),
+        ("qd_dot_M", num(s.qd_dot_m)),
+        ("qd_1M", arr(&s.qd_1m)),
+        ("d_1M", arr(&c.problem.d_1m)),
+        ("fdot_bound", num(e.fdot_bound)),
+        ("fddot_bound", num(e.fddot_bound)),
+        (
+            "conditions",
+            list(e.conditions.iter().map(condition).collect()),
+        ),
+        ("Q", list(e.q.iter().map(|r| arr(r)).collect())),
+        ("Q_eigenvalues", arr(&e.q_eigenvalues)),
+        ("Q_printed_eigenvalues", arr(&e.q_printed_eigenvalues)),
+        ("holds", e.holds.to_string()),
+        ("k_rho_min", num(e.k_rho_min)),
+        ("certified_box", opt(c.certified_box)),
+        (
+            "controller_cert",
+            format!(
+                "{{{}}}",
+                c.problem
+                    .cert_settings(b)
+                    .iter()
+                    .map(|(name, x)| format!("{}: {}", string(name), num(*x)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ),
+        ("certified_box_caveat", string(crate::BOX_CAVEAT)),
+    ];
+    let body: Vec<String> = fields
+        .iter()
+        .map(|(k, v)| format!("  {}: {v}", string(k)))
+        .collect();
+    format!("{{\n{}\n}}", body.join(",\n"))
 }

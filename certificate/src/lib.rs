@@ -16,6 +16,7 @@ pub mod ad;
 pub mod bounds;
 pub mod cli;
 pub mod defaults;
+pub mod joints;
 pub mod json;
 pub mod signals;
 pub mod tune;

@@ -38,7 +38,7 @@ pub struct Tuned {
 }
 
 /// The constants inflated by `1 + m`.
-pub fn inflate(s: &Scalars, m: f64) -> Scalars {
+pub fn inflate<const N: usize>(s: &Scalars<N>, m: f64) -> Scalars<N> {
     let f = 1.0 + m;
     let mut t = s.clone();
     t.k_g1 *= f;
@@ -215,6 +215,11 @@ fn gain_arrays(g: &Gains) -> [(&'static str, [f64; 3]); 5] {
 
 /// The gains as an SSP 1.0 parameter set (`.ssv`) for the controller component.
 pub fn ssv(g: &Gains, name: &str) -> String {
+    ssv_n(&crate::joints::GainsN::from_gains(g), name)
+}
+
+/// As [`ssv`] for the gains of any number of joints.
+pub fn ssv_n(g: &crate::joints::GainsN, name: &str) -> String {
     let mut s = String::from(
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet version=\"1.0\" name=\"",
     );
@@ -234,8 +239,8 @@ pub fn ssv(g: &Gains, name: &str) -> String {
         ));
     };
     param("alpha", g.alpha);
-    for (name, v) in gain_arrays(g) {
-        for (i, x) in v.iter().enumerate() {
+    for name in crate::joints::GAIN_ARRAYS {
+        for (i, x) in g.array(name).unwrap_or_default().iter().enumerate() {
             param(&format!("{name}[{}]", i + 1), *x);
         }
     }
