@@ -240,9 +240,11 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// The plant, by modelIdentifier: PendulumPlant (the paper's, the default),
-        /// PendulumChain_n<N> (N pendulums: n = 3 is PendulumPlant's certificate, other N the
-        /// class's constants lambda{M}, k_g1, k_g2), or TwoLinkArm (not covered by Proposition
-        /// 1: its M depends on q). `plant.*` settings use that model's variable names.
+        /// PendulumChain_n<N> (N pendulums: n = 3 is PendulumPlant's certificate; N = 2..=10
+        /// the class's constants lambda{M}, k_g1, k_g2 and Proposition 1's conditions for N
+        /// joints with the controller's gains `controller.K1[1..N]`, ...), or TwoLinkArm (not
+        /// covered by Proposition 1: its M depends on q). `plant.*` settings use that
+        /// model's variable names.
         #[arg(long, value_name = "MODEL", default_value = "PendulumPlant")]
         plant: String,
     },
@@ -512,24 +514,23 @@ struct SimulateArgs {
 /// run, quoted for a shell: where a certificate warning's details are. `plant` is the
 /// modelIdentifier of the system's `plant` component: a plant `gains --plant` knows besides
 /// PendulumPlant (a chain, the arm) is named with `--plant`, and the scenario only where
-/// `gains` evaluates its settings (three joints: PendulumPlant or a chain of three; for the
-/// arm `gains` says why Proposition 1 does not cover it, for other chains it gives their
-/// constants).
+/// `gains` evaluates its settings (PendulumPlant, a chain of n = 2..=10; for the arm `gains`
+/// says why Proposition 1 does not cover it).
 fn gains_command(scenario: Option<&str>, set: &[String], plant: Option<&str>) -> String {
     let mut words = vec!["rise-cosim gains".to_owned()];
-    // The joints `gains` evaluates a scenario for: three (PendulumPlant, a chain of three).
+    // The plants `gains` evaluates a scenario for.
     let chain = plant
         .and_then(|p| p.strip_prefix("PendulumChain_n"))
         .and_then(|n| n.parse::<usize>().ok());
-    let three_joints = match (plant, chain) {
+    let evaluated = match (plant, chain) {
         (Some("TwoLinkArm"), _) => false,
-        (_, Some(n)) => n == 3,
+        (_, Some(n)) => certificate::joints::JOINTS.contains(&n),
         _ => true,
     };
     if let Some(p) = plant.filter(|p| *p == "TwoLinkArm" || chain.is_some()) {
         words.push(format!("--plant {p}"));
     }
-    if let Some(s) = scenario.filter(|_| three_joints) {
+    if let Some(s) = scenario.filter(|_| evaluated) {
         words.push(format!("--scenario {s}"));
     }
     for item in set {

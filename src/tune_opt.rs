@@ -706,7 +706,7 @@ fn stats(name: &str, values: &[f64]) -> MetricStats {
 
 /// A run's certificate problem: the paper's plant, or a chain of n.
 enum CertProblem {
-    Pendulum(Problem),
+    Pendulum(Box<Problem>),
     Chain(Box<ChainProblem>),
 }
 
@@ -816,7 +816,7 @@ impl<'a> Tuner<'a> {
             CertPlant::Pendulum => {
                 let s = settings(&items)?;
                 (s.law == LawSetting::Rise && !s.external_reference)
-                    .then(|| CertProblem::Pendulum(s.problem))
+                    .then_some(CertProblem::Pendulum(Box::new(s.problem)))
             }
             CertPlant::Chain(n) => {
                 let s = chain_settings(n, &items)?;
@@ -943,7 +943,7 @@ impl<'a> Tuner<'a> {
                         let problem = Problem {
                             gains: gains.to_gains::<3>().expect("three joints"),
                             grid: GridOptions::coarse(),
-                            ..p.clone()
+                            ..(**p).clone()
                         };
                         let norms = signal_norms(&p.reference, &p.disturbance);
                         certified_box(&problem, &norms, p.reference.extent())
@@ -999,7 +999,7 @@ impl<'a> Tuner<'a> {
             Some(CertProblem::Pendulum(p)) => {
                 Certificate::new(&Problem {
                     gains: gains.to_gains::<3>().expect("three joints"),
-                    ..p
+                    ..*p
                 })
                 .certified_box
             }

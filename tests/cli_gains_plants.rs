@@ -1,6 +1,7 @@
 //! `rise-cosim gains --plant MODEL`: the chain of 3 gets PendulumPlant's certificate (same
 //! text after one line naming the mapping, same JSON, and its `plant.*` names map onto Table
-//! I's), a chain of another length gets the class's constants, the arm is refused with the
+//! I's), a chain of another length gets the class's constants and Proposition 1's conditions
+//! for n joints with the controller's gains, the arm is refused with the
 //! reason (its M depends on q), an unknown model or chain variable is refused by name, and the
 //! default is still PendulumPlant.
 
@@ -65,7 +66,7 @@ fn a_chain_of_three_has_the_plants_certificate() {
 }
 
 #[test]
-fn a_longer_chain_gets_the_class_constants_without_a_verdict() {
+fn a_longer_chain_gets_the_n_joint_conditions_and_a_verdict() {
     let text = ok(&["--plant", "PendulumChain_n2", "--set", "plant.m[2]=0.3"]);
     assert!(
         text.starts_with("PendulumChain_n2: the paper's class with n = 2"),
@@ -75,22 +76,42 @@ fn a_longer_chain_gets_the_class_constants_without_a_verdict() {
         text.contains("k_g1 = n max|dg_i/dq_j|        = 2 x "),
         "{text}"
     );
+    assert!(text.contains("sqrt(n) = 1.414214 in (48), (49)"), "{text}");
+    assert!(text.contains("  (45) "), "{text}");
+    assert!(text.contains("Verdict (Proposition 1): "), "{text}");
+    assert!(text.contains("--set controller.cert_M[2]="), "{text}");
     assert!(
-        text.contains("Proposition 1's conditions are not evaluated for n = 2"),
+        !text.contains("until the controller has n joints"),
         "{text}"
     );
     let json = ok(&["--plant", "PendulumChain_n2", "--json"]);
     for key in [
         "\"plant\": \"PendulumChain_n2\"",
         "\"n\": 2",
-        "\"conditions_evaluated\": false",
+        "\"conditions_evaluated\": true",
         "\"k_g1\": ",
         "\"k_g2\": ",
         "\"lambda_min_m\": 0.103125",
         "\"lambda_max_m\": 0.1359375",
+        "\"holds\": false",
+        "\"id\": \"45\"",
     ] {
         assert!(json.contains(key), "{key} in {json}");
     }
+    // The controller's gains enter: K_I above k_g1 on both joints clears (45).
+    let strong = ok(&[
+        "--plant",
+        "PendulumChain_n2",
+        "--set",
+        "controller.K_I[1]=2000",
+        "--set",
+        "controller.K_I[2]=2000",
+    ]);
+    assert!(strong.contains("  (45) ok "), "{strong}");
+    // A controller index beyond n is refused by name.
+    let o = gains(&["--plant", "PendulumChain_n2", "--set", "controller.K1[3]=5"]);
+    assert_eq!(code(&o), 3);
+    assert!(stderr(&o).contains("expected [1] .. [2]"), "{}", stderr(&o));
 }
 
 #[test]
