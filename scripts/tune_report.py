@@ -265,6 +265,22 @@ def main():
     p("- A tuned gain at its bound (the notes) means the bounds, not the search, limited it.")
     p("- A box certificate (|q_i| ≤ R) concerns only trajectories that stay in the box; nothing here")
     p("  proves that they do, though the *own box* column shows where each run actually went.")
+    p()
+    p('## Loops of n joints, and the arm')
+    p()
+    p('`tune --optimize` tunes any loop whose controller is a RiseController of n joints: the gain')
+    p("vectors have the controller's n (its `K1[i]` variables), so the same spec format serves")
+    p('ClosedLoop.ssp (n = 3, the study above; its gains and report are unchanged by the')
+    p('generalisation), Chain6Loop.ssp (n = 6) and ArmLoop.ssp (n = 2, `examples/tune-arm.toml`).')
+    p('What is certified depends on the plant. For PendulumPlant and a PendulumChain of n pendulums')
+    p("(the paper's class: constant diagonal M, g = ∂U/∂q) the certificate columns and the `--q-box`")
+    p("constraint are Proposition 1's conditions for n joints (k_g1, k_g2 of the chain, √n in (48),")
+    p("(49)), per run with that run's sampled chain. The TwoLinkArm is outside Proposition 1 (its")
+    p('M(q) depends on q, and C(q, q̇)q̇ adds Coriolis forces the proof does not contain): for it the')
+    p('certificate is **not evaluated** — the report says so in a note and in place of the')
+    p("certificate's lines, `--q-box` is refused — and the gains are tuned with the TV(u) budget and")
+    p('the error metric only. Tuned arm gains are better on the sampled arms and nothing more: there')
+    p('is no stability proof for them.')
 
 
 if __name__ == "__main__":

@@ -29,9 +29,14 @@ cmaes), every candidate on the same draws (common random numbers):
                reference, with the relative --margin (default 0.1); every run ends ok.
                Handled by feasibility ranking: any feasible candidate ranks above any
                infeasible one, feasible ones by objective, infeasible ones by violation.
-  tuned        alpha, K1, K2, K3, K_I, K_rho, shared by the joints or --per-joint, each in
+  tuned        alpha, K1, K2, K3, K_I, K_rho, shared by the n joints or --per-joint, each in
                bounds (defaults alpha 1..50, K1 1..1000, K2 0.1..1000, K3 1..2000,
                K_I 1..2000, K_rho 1..3000; log scale when lo > 0; lo = hi fixes a gain).
+The loop is any system whose `controller` is a RiseController of n joints (n = its number of
+K1[i]): ClosedLoop.ssp (n = 3), Chain6Loop.ssp (n = 6), ArmLoop.ssp (n = 2). Proposition 1
+covers PendulumPlant and PendulumChain (the n-joint conditions); for the TwoLinkArm (its M
+depends on q) the certificate is not evaluated: the report says so, --q-box is refused, and
+the gains are tuned with the TV(u) budget and the error metric only.
 The spec may hold a [tune] table (ignored by sweep) with the same settings, which the flags
 override:
   [tune]
@@ -65,7 +70,8 @@ pub struct TuneArgs {
     #[arg(long, value_name = "NAME", conflicts_with = "optimize")]
     scenario: Option<String>,
     /// (a)-(d): take k_g1, k_g2 over |q_i| <= R. --optimize: require Proposition 1 over
-    /// |q_i| <= R for every run's plant.
+    /// |q_i| <= R for every run's plant (PendulumPlant or a PendulumChain; refused for the
+    /// arm, which Proposition 1 does not cover).
     #[arg(long, value_name = "R")]
     q_box: Option<f64>,
     /// (a)-(d): alpha [default: controller.alpha, 10].
@@ -92,7 +98,7 @@ pub struct TuneArgs {
     /// --optimize: the seed of the draws and of the optimiser [default: the spec's seed].
     #[arg(long, value_name = "S", requires = "optimize")]
     seed: Option<u64>,
-    /// --optimize: one value per joint instead of one shared by the three joints.
+    /// --optimize: one value per joint instead of one shared by the n joints.
     #[arg(long, requires = "optimize")]
     per_joint: bool,
     /// --optimize: bounds of one gain, NAME=LO:HI (NAME alpha, K1, K2, K3, K_I or K_rho;
