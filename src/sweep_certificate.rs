@@ -153,7 +153,13 @@ impl CertLoop {
         let has = |n: &str| names.contains(&n);
         let q = |n: usize| (1..=n).map(|i| format!("plant.q[{i}]")).collect::<Vec<_>>();
         let params = certificate_parameters();
+        let n = controller_joints(names.iter().copied());
         if params.iter().chain(&q(3)).all(|p| has(p)) {
+            if n != 3 {
+                return Err(format!(
+                    "the plant (PendulumPlant) has 3 joints but the controller {n}"
+                ));
+            }
             return Ok(CertLoop {
                 plant: CertPlant::Pendulum,
                 params,
@@ -163,7 +169,6 @@ impl CertLoop {
         if has("plant.lc[1]") && has("plant.I[1]") {
             return Err(ARM_REASON.to_owned());
         }
-        let n = controller_joints(names.iter().copied());
         if has("plant.k_s[1]") {
             let params = chain_parameters(n);
             let pendulums = (1..).take_while(|i| has(&format!("plant.m[{i}]"))).count();

@@ -1057,9 +1057,9 @@ pub fn optimize(
             .any(|g| !names.iter().any(|n| n == g))
     {
         return Err(format!(
-            "{}: tune --optimize needs a closed loop whose `controller` is a RiseController of \
-             n joints (its gains alpha, K1[i] .. K_rho[i], its e[i] and u[i]), as \
-             target/fmu/ClosedLoop.ssp, ArmLoop.ssp or Chain6Loop.ssp",
+            "{}: tune --optimize needs the closed loop of a plant and a RiseController of n \
+             joints (instances `plant` and `controller`: its gains alpha, K1[i] .. K_rho[i], its \
+             e[i] and u[i]), as target/fmu/ClosedLoop.ssp, ArmLoop.ssp or Chain6Loop.ssp",
             spec.system.display()
         ));
     }
