@@ -134,3 +134,61 @@ fn the_arms_gains_are_tuned_deterministically_without_a_certificate() {
         stderr(&o)
     );
 }
+
+#[test]
+fn the_three_joint_loop_keeps_its_form() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    let text = format!(
+        "system = {:?}\nscenario = \"fig4-tracking\"\nstop_time = 11.0\nsamples = 2\nseed = 3\n\
+         [tune]\nvalidation_samples = 2\n\
+         [sample]\n\"plant.m[1]\" = {{ scale = [0.8, 1.2] }}\n",
+        project_fmus::system_path("ClosedLoop")
+            .display()
+            .to_string()
+    );
+    std::fs::write(d.join("fig4.toml"), text).expect("spec");
+    // One tuned value (K_rho, per joint: three), the others fixed: population 7, budget 8.
+    let mut args = vec![
+        "tune",
+        "--optimize",
+        "fig4.toml",
+        "--budget",
+        "8",
+        "--per-joint",
+    ];
+    for b in [
+        "alpha=10:10",
+        "K1=10:10",
+        "K2=10:10",
+        "K3=25:25",
+        "K_I=30:30",
+    ] {
+        args.extend(["--bound", b]);
+    }
+    args.extend(["--q-box", "1", "--quiet", "--json"]);
+    let json: Value = serde_json::from_str(&run_ok(&args, d)).expect("JSON");
+    assert!(json.get("certificate_not_evaluated").is_none(), "{json}");
+    let names: Vec<&str> = json["dimensions"]
+        .as_array()
+        .expect("dimensions")
+        .iter()
+        .map(|d| d["name"].as_str().expect("name"))
+        .collect();
+    assert_eq!(names, ["K_rho[1]", "K_rho[2]", "K_rho[3]"]);
+    assert_eq!(json["tuned"]["K_rho"].as_array().map(Vec::len), Some(3));
+    for set in json["sets"].as_array().expect("sets") {
+        for draw in ["tuning", "validation"] {
+            for key in [
+                "cert_global",
+                "cert_own_box",
+                "cert_q_box",
+                "with_certified_box",
+            ] {
+                assert!(set[draw][key].is_u64(), "{draw} {key}: {}", set[draw]);
+            }
+        }
+    }
+    let history = json["history"].as_array().expect("history");
+    assert!(history.iter().all(|c| c["certified_runs"].is_u64()));
+}
