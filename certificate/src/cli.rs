@@ -326,7 +326,9 @@ proof for it here.";
 
 /// `rise-cosim gains --plant MODEL`: [`gains_command`] for the paper's plant (the default),
 /// the same certificate for a chain of 3 (its parameters are the plant's), the class's
-/// constants for a chain of another length, and [`ARM_NOT_COVERED`] (as an error) for the arm.
+/// constants and Proposition 1's conditions for n joints for a chain of another length
+/// ([`crate::joints`], n in [`crate::joints::JOINTS`]; the constants only beyond), and
+/// [`ARM_NOT_COVERED`] (as an error) for the arm.
 pub fn gains_for(
     plant: PlantChoice,
     items: &[&str],
