@@ -7,8 +7,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use certificate::Gains;
-use rise_cosim::tune_opt::{self, BoundSetting, Candidate, Request};
+use rise_cosim::tune_opt::{self, BoundSetting, Candidate, GainFile, Request};
 
 use crate::{Exit, Failure, certificate_settings};
 
@@ -30,9 +29,14 @@ cmaes), every candidate on the same draws (common random numbers):
                reference, with the relative --margin (default 0.1); every run ends ok.
                Handled by feasibility ranking: any feasible candidate ranks above any
                infeasible one, feasible ones by objective, infeasible ones by violation.
-  tuned        alpha, K1, K2, K3, K_I, K_rho, shared by the joints or --per-joint, each in
+  tuned        alpha, K1, K2, K3, K_I, K_rho, shared by the n joints or --per-joint, each in
                bounds (defaults alpha 1..50, K1 1..1000, K2 0.1..1000, K3 1..2000,
                K_I 1..2000, K_rho 1..3000; log scale when lo > 0; lo = hi fixes a gain).
+The loop is any system whose `controller` is a RiseController of n joints (n = its number of
+K1[i]): ClosedLoop.ssp (n = 3), Chain6Loop.ssp (n = 6), ArmLoop.ssp (n = 2). Proposition 1
+covers PendulumPlant and PendulumChain (the n-joint conditions); for the TwoLinkArm (its M
+depends on q) the certificate is not evaluated: the report says so, --q-box is refused, and
+the gains are tuned with the TV(u) budget and the error metric only.
 The spec may hold a [tune] table (ignored by sweep) with the same settings, which the flags
 override:
   [tune]
@@ -66,7 +70,8 @@ pub struct TuneArgs {
     #[arg(long, value_name = "NAME", conflicts_with = "optimize")]
     scenario: Option<String>,
     /// (a)-(d): take k_g1, k_g2 over |q_i| <= R. --optimize: require Proposition 1 over
-    /// |q_i| <= R for every run's plant.
+    /// |q_i| <= R for every run's plant (PendulumPlant or a PendulumChain; refused for the
+    /// arm, which Proposition 1 does not cover).
     #[arg(long, value_name = "R")]
     q_box: Option<f64>,
     /// (a)-(d): alpha [default: controller.alpha, 10].
@@ -93,7 +98,7 @@ pub struct TuneArgs {
     /// --optimize: the seed of the draws and of the optimiser [default: the spec's seed].
     #[arg(long, value_name = "S", requires = "optimize")]
     seed: Option<u64>,
-    /// --optimize: one value per joint instead of one shared by the three joints.
+    /// --optimize: one value per joint instead of one shared by the n joints.
     #[arg(long, requires = "optimize")]
     per_joint: bool,
     /// --optimize: bounds of one gain, NAME=LO:HI (NAME alpha, K1, K2, K3, K_I or K_rho;
@@ -129,12 +134,13 @@ pub struct TuneArgs {
     quiet: bool,
 }
 
-/// The gains of an .ssv of controller parameters, over the FMU's defaults.
-fn gains_from_ssv(flag: &str, file: &str) -> Result<Gains, Failure> {
+/// The gains of an .ssv of controller parameters (over the FMU's defaults once the loop's
+/// number of joints is known).
+fn gains_from_ssv(flag: &str, file: &str) -> Result<GainFile, Failure> {
     let bad = |m: String| Failure::new(Exit::Load, format!("{flag} {file}: {m}"));
     let path = PathBuf::from(file);
     let params = cosim::ssp::read_ssv(&path, &path).map_err(|e| bad(e.to_string()))?;
-    let mut items: Vec<String> = Vec::new();
+    let mut values = Vec::new();
     for p in &params {
         let value = match &p.value {
             cosim::ssp::ParameterValue::Real { value, .. } => *value,
@@ -148,7 +154,25 @@ fn gains_from_ssv(flag: &str, file: &str) -> Result<Gains, Failure> {
                 )));
             }
         };
-        let base = p.name.split('[').next().unwrap_or(&p.name);
+        let at = format!("{}:{}", p.file.display(), p.line);
+        let (base, joint) = match p.name.split_once('[') {
+            Some((base, i)) => match i.strip_suffix(']').and_then(|i| i.parse::<usize>().ok()) {
+                Some(i) if i >= 1 && base != "alpha" => (base, Some(i)),
+                _ => {
+                    return Err(bad(format!(
+                        "parameter `{}`: bad index (expected NAME[1], NAME[2], ...) ({at})",
+                        p.name
+                    )));
+                }
+            },
+            None if p.name == "alpha" => ("alpha", None),
+            None => {
+                return Err(bad(format!(
+                    "parameter `{}` needs an index [i] (only alpha is one value) ({at})",
+                    p.name
+                )));
+            }
+        };
         if !tune_opt::GAIN_NAMES.contains(&base) {
             return Err(bad(format!(
                 "parameter `{}` is not one of the gains {} ({}:{})",
@@ -158,11 +182,12 @@ fn gains_from_ssv(flag: &str, file: &str) -> Result<Gains, Failure> {
                 p.line
             )));
         }
-        items.push(format!("controller.{}={value}", p.name));
+        values.push((base.to_owned(), joint, value, at));
     }
-    let items: Vec<&str> = items.iter().map(String::as_str).collect();
-    let s = certificate::cli::settings(&items).map_err(bad)?;
-    Ok(s.problem.gains)
+    Ok(GainFile {
+        origin: format!("{flag} {file}"),
+        values,
+    })
 }
 
 /// Runs `rise-cosim tune`.
@@ -292,7 +317,7 @@ pub fn run(a: TuneArgs) -> Result<(), Failure> {
         out!("{}", tune_opt::format_text(&outcome));
     }
     if let Some(path) = &a.ssv {
-        std::fs::write(path, certificate::tune::ssv(&tuned, "tuned-optimized"))
+        std::fs::write(path, certificate::tune::ssv_n(&tuned, "tuned-optimized"))
             .map_err(|e| Failure::new(Exit::Load, format!("write {}: {e}", path.display())))?;
         if !a.json {
             outln!("wrote {}", path.display());
