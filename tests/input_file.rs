@@ -151,7 +151,11 @@ fn a_recorded_output_is_read_after_the_inputs_it_depends_on() {
             .collect();
         assert_eq!(rows.len(), 11, "{algorithm}");
         for (k, row) in rows.iter().enumerate() {
-            assert_eq!(row[2].to_bits(), row[1].to_bits(), "{algorithm} row {k}: b.y = a.x");
+            assert_eq!(
+                row[2].to_bits(),
+                row[1].to_bits(),
+                "{algorithm} row {k}: b.y = a.x"
+            );
         }
         assert!(rows[10][1] > 0.9, "{algorithm}: a.x grows: {:?}", rows[10]);
         // Gauss–Seidel: b.y comes from the exchange's own read, so per step b is read
