@@ -16,14 +16,18 @@ use std::sync::OnceLock;
 use std::time::SystemTime;
 
 /// The crates and files whose changes change the FMU archives (besides every `fmu-*`
-/// model crate, found by [`sources`]).
+/// model crate, found by [`sources`]): what the model crates and fmu-pack link (`cargo tree
+/// -e normal` of each), not the certificate crate, which only generates the controller's
+/// committed `cert_defaults*.rs` files.
 const SOURCES: &[&str] = &[
     "fmi-export",
     "fmi2-abi",
     "fmi3-abi",
     "fmu-pack",
     "modelDescription",
-    "certificate",
+    "ode",
+    "pendulum-physics",
+    "certificate-conditions",
     "scripts/build-fmus.sh",
     "Cargo.lock",
 ];
