@@ -558,33 +558,7 @@ impl std::fmt::Display for ChainCertificate {
             "Gains: alpha = {}, K1 = {:?}, K2 = {:?}, K3 = {:?}, K_I = {:?}, K_rho = {:?}",
             g.alpha, g.k1, g.k2, g.k3, g.k_i, g.k_rho
         )?;
-        writeln!(f, "Conditions (lhs > rhs):")?;
-        for c in &e.conditions {
-            writeln!(
-                f,
-                "  ({:>2}) {:<4} lhs = {:>14.6}  rhs = {:>14.6}  margin = {:>14.6}  {}",
-                c.id,
-                if c.holds { "ok" } else { "FAIL" },
-                c.lhs,
-                c.rhs,
-                c.margin,
-                c.text
-            )?;
-        }
-        writeln!(
-            f,
-            "Q (44) with derived signs: eigenvalues {:?}; as printed (+ signs): {:?}",
-            e.q_eigenvalues, e.q_printed_eigenvalues
-        )?;
-        writeln!(
-            f,
-            "Verdict (Proposition 1): {}",
-            if e.holds {
-                "all conditions hold"
-            } else {
-                "conditions VIOLATED"
-            }
-        )?;
+        crate::write_conditions(f, e)?;
         writeln!(
             f,
             "Smallest K_rho satisfying (42): {:.6} (with the bounds (48), (49))",

@@ -201,33 +201,7 @@ impl std::fmt::Display for Certificate {
             self.gains.k_i,
             self.gains.k_rho
         )?;
-        writeln!(f, "Conditions (lhs > rhs):")?;
-        for c in &e.conditions {
-            writeln!(
-                f,
-                "  ({:>2}) {:<4} lhs = {:>14.6}  rhs = {:>14.6}  margin = {:>14.6}  {}",
-                c.id,
-                if c.holds { "ok" } else { "FAIL" },
-                c.lhs,
-                c.rhs,
-                c.margin,
-                c.text
-            )?;
-        }
-        writeln!(
-            f,
-            "Q (44) with derived signs: eigenvalues {:?}; as printed (+ signs): {:?}",
-            e.q_eigenvalues, e.q_printed_eigenvalues
-        )?;
-        writeln!(
-            f,
-            "Verdict (Proposition 1): {}",
-            if e.holds {
-                "all conditions hold"
-            } else {
-                "conditions VIOLATED"
-            }
-        )?;
+        write_conditions(f, e)?;
         write!(
             f,
             "Smallest K_rho satisfying (42): {:.6} (with the bounds (48), (49))",
@@ -286,4 +260,40 @@ pub fn certified_box(problem: &Problem, norms: &SignalNorms, extent: f64) -> Opt
         }
     }
     Some(lo)
+}
+
+/// The conditions of an evaluation, `Q`'s eigenvalues and the verdict, one line each: the
+/// part of the `gains` report the three-joint and the n-joint certificates share.
+pub(crate) fn write_conditions(
+    f: &mut std::fmt::Formatter<'_>,
+    e: &certificate_conditions::Evaluation,
+) -> std::fmt::Result {
+    writeln!(f, "Conditions (lhs > rhs):")?;
+    for c in &e.conditions {
+        writeln!(
+            f,
+            "  ({:>2}) {:<4} lhs = {:>14.6}  rhs = {:>14.6}  margin = {:>14.6}  {}",
+            c.id,
+            if c.holds { "ok" } else { "FAIL" },
+            c.lhs,
+            c.rhs,
+            c.margin,
+            c.text
+        )?;
+    }
+    writeln!(
+        f,
+        "Q (44) with derived signs: eigenvalues {:?}; as printed (+ signs): {:?}",
+        e.q_eigenvalues, e.q_printed_eigenvalues
+    )?;
+    writeln!(
+        f,
+        "Verdict (Proposition 1): {}",
+        if e.holds {
+            "all conditions hold"
+        } else {
+            "conditions VIOLATED"
+        }
+    )?;
+    Ok(())
 }
