@@ -37,6 +37,24 @@ fn string(s: &str) -> String {
     out
 }
 
+/// `{"name": x, ...}` on one line: the controller's `cert_*` settings.
+fn settings_object<S: AsRef<str>>(settings: &[(S, f64)]) -> String {
+    let items: Vec<String> = settings
+        .iter()
+        .map(|(name, x)| format!("{}: {}", string(name.as_ref()), num(*x)))
+        .collect();
+    format!("{{{}}}", items.join(", "))
+}
+
+/// A JSON object of already written values, one field per line.
+fn object(fields: &[(&str, String)]) -> String {
+    let body: Vec<String> = fields
+        .iter()
+        .map(|(k, v)| format!("  {}: {v}", string(k)))
+        .collect();
+    format!("{{\n{}\n}}", body.join(",\n"))
+}
+
 fn extremum(e: &Extremum) -> String {
     format!(
         "{{\"max_entry\": {}, \"q\": {}, \"index\": [{}]}}",
@@ -124,23 +142,11 @@ pub fn certificate(c: &Certificate) -> String {
         ("certified_box", opt(c.certified_box)),
         (
             "controller_cert",
-            format!(
-                "{{{}}}",
-                c.cert_constants()
-                    .settings()
-                    .iter()
-                    .map(|(name, x)| format!("{}: {}", string(name), num(*x)))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
+            settings_object(&c.cert_constants().settings()),
         ),
         ("certified_box_caveat", string(crate::BOX_CAVEAT)),
     ];
-    let body: Vec<String> = fields
-        .iter()
-        .map(|(k, v)| format!("  {}: {v}", string(k)))
-        .collect();
-    format!("{{\n{}\n}}", body.join(",\n"))
+    object(&fields)
 }
 
 /// The constants of a plant of the class for which Proposition 1's conditions are not
@@ -206,21 +212,9 @@ pub fn chain_certificate(plant: &str, c: &crate::joints::ChainCertificate) -> St
         ("certified_box", opt(c.certified_box)),
         (
             "controller_cert",
-            format!(
-                "{{{}}}",
-                c.problem
-                    .cert_settings(b)
-                    .iter()
-                    .map(|(name, x)| format!("{}: {}", string(name), num(*x)))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
+            settings_object(&c.problem.cert_settings(b)),
         ),
         ("certified_box_caveat", string(crate::BOX_CAVEAT)),
     ];
-    let body: Vec<String> = fields
-        .iter()
-        .map(|(k, v)| format!("  {}: {v}", string(k)))
-        .collect();
-    format!("{{\n{}\n}}", body.join(",\n"))
+    object(&fields)
 }
