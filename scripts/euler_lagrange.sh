@@ -8,28 +8,35 @@
 #      each of ARM_SAMPLES uncertain arms: every m[i], l[i], lc[i] and I[i] scaled by
 #      U(0.8, 1.2) (independently), the disturbance amplitudes by U(0.5, 1.5), the phases
 #      uniform over [0, 2 pi]; the same seed, so sample s is the same arm in all three;
-#   3. the chains n = 2, 3, 6 (FMI 2.0 archives): the closed loops Chain2Loop.ssd and
-#      Chain3Loop.ssd are written into WORK_DIR (Chain6Loop.ssp's SystemStructure.ssd with the
-#      n = 2 and n = 3 archives; RiseController.fmu is the controller of three joints),
-#      beside target/fmu/Chain6Loop.ssp; RISE (K_rho = 50, reference 0, as chain6-rise) and
-#      PID (K_rho = 0) over CHAIN_SAMPLES uncertain chains each (every m, m0, l, l0, D and
-#      spring constant k_s x U(0.8, 1.2), disturbance amplitudes x U(0.5, 1.5), phases
-#      U(0, 2 pi)); n = 3 is also swept on ClosedLoop.ssp (PendulumPlant, which is the chain
-#      of three bit for bit) with --certificate: the certified fraction;
-#   4. the certificate's constants against n = 2..10: `rise-cosim gains --plant
-#      PendulumChain_n<N> --json` for the nominal chain and for CERT_SAMPLES uncertain chains
-#      per n (drawn by the report script with a fixed seed, the same scaling as above);
-#   5. the arm's gains searched with sweeps (`tune --optimize` refuses the arm's loop: it is
-#      written for three joints): EL_TUNE_BUDGET candidates on 16 tuning arms, the best against
-#      the scenario's hand-tuned gains on the ARM_SAMPLES held-out arms of step 2;
+#   3. the chains n = 2..10 on the FMI 3.0 loop target/fmu/fmi3/Chain6Loop.ssp (SSP 2.0:
+#      PendulumChain.fmu + RiseController.fmu, both with the structural parameter n, bound to 6
+#      there; the spec's `"plant.n" = N` and `"controller.n" = N` override it): RISE (K_rho = 50,
+#      reference 0, law RISE, as chain6-rise, set per joint for i <= N) with --certificate and PID
+#      (K_rho = 0) over CHAIN_SAMPLES uncertain chains per n (every m, m0, l, l0, D and spring
+#      constant k_s[1..n-1] x U(0.8, 1.2), disturbance amplitudes x U(0.5, 1.5), phases
+#      U(0, 2 pi)); one spec per n (sweep refuses a grid over a structural parameter). The
+#      RISE sweeps are repeated, with --certificate, on the FMI 2.0 loops of n = 2, 3, 6 (the
+#      closed loops Chain2Loop.ssd and Chain3Loop.ssd are written into WORK_DIR: Chain6Loop.ssp's
+#      SystemStructure.ssd with the n = 2 and n = 3 archives; RiseController.fmu is the
+#      controller of three joints; and target/fmu/Chain6Loop.ssp) as a check that the FMI 3.0
+#      loop and its certificate take the structural n; n = 3 is also swept on ClosedLoop.ssp
+#      (PendulumPlant, which is the chain of three bit for bit);
+#   4. the certificate against n = 2..10: `rise-cosim gains --plant PendulumChain_n<N> --json`
+#      with the sweeps' controller settings (reference zero, K_rho = 50) for the nominal chain
+#      (constants, Proposition 1's n-joint conditions, the certified box) and for CERT_SAMPLES
+#      uncertain chains per n (drawn by the report script with a fixed seed, the same scaling);
+#   5. the arm's gains tuned with `rise-cosim tune --optimize` (CMA-ES) on ArmLoop.ssp:
+#      EL_TUNE_BUDGET candidates on 16 tuning arms (seed 7) and 16 validation arms; the tuned
+#      gains against the scenario's hand-tuned ones on the ARM_SAMPLES held-out arms of step 2.
+#      The arm has no certificate (Proposition 1 does not cover it: M depends on q);
 #   6. the generated section of docs/euler-lagrange.md and its plots (docs/img/euler-lagrange/)
-#      with scripts/euler_lagrange_report.py (the project's .venv: numpy, matplotlib if there,
-#      else `rise-cosim report --plots`' images).
-# Any sweep row whose status is not `ok` (except a random candidate's of step 5, which only takes
-# that candidate out of the search), and any failed command, stops the script non-zero.
+#      with scripts/euler_lagrange_report.py (the project's .venv python, standard library only;
+#      the plots are `rise-cosim report --plots`' images of the arm sweeps).
+# Any sweep row whose status is not `ok`, and any failed command, stops the script non-zero.
 #
-# A run from an empty WORK_DIR takes about 6.5 minutes on a shared 2-core machine (the builds
-# aside); it is deterministic: a second run writes the same doc and plots byte for byte.
+# A run from an empty WORK_DIR takes about 6 minutes with EL_JOBS=2 on a shared 2-core machine
+# (345 s measured; the builds aside); it is deterministic: a second run writes the same doc and
+# plots byte for byte, but for the run time it reports.
 # Usage: scripts/euler_lagrange.sh [WORK_DIR]   (default: target/euler-lagrange)
 # Environment: EL_FMU_DIR (the archives, default target/fmu; built there unless EL_NO_BUILD=1),
 #   EL_ARM_SAMPLES (default 1000), EL_CHAIN_SAMPLES (default 40),
@@ -121,7 +128,7 @@ for law in rise pid smc; do
 done
 
 # ---- 3. the chains ----------------------------------------------------------------------
-# Chain2Loop.ssd, Chain3Loop.ssd: Chain6Loop.ssp's structure with the n = 2 and 3 archives.
+# Chain2Loop.ssd, Chain3Loop.ssd: Chain6Loop.ssp's structure with the FMI 2.0 n = 2 and 3 archives.
 rm -rf "$work/chain6"
 mkdir -p "$work/chain6" "$work/resources"
 (cd "$work/chain6" && unzip -q "$fmu/Chain6Loop.ssp" SystemStructure.ssd)
@@ -133,14 +140,18 @@ done
 "$python" scripts/euler_lagrange_report.py ssd "$work/chain6/SystemStructure.ssd" 3 \
     PendulumChain_n3 RiseController >"$work/Chain3Loop.ssd"
 
-chain_spec() { # name system n law [certificate plant names: pendulum|chain]
-    local name="$1" system="$2" n="$3" law="$4" names="${5:-chain}"
+chain_spec() { # name system n law [spring names: pendulum|chain] [structural: 1 sets plant.n, controller.n]
+    local name="$1" system="$2" n="$3" law="$4" names="${5:-chain}" structural="${6:-0}"
     {
         echo "# $name: generated by scripts/euler_lagrange.sh"
         echo "system = \"$system\""
         echo "samples = $chain_samples"
         echo "seed = 2025"
         echo "[set]"
+        if [[ $structural == 1 ]]; then
+            echo "\"plant.n\" = $n"
+            echo "\"controller.n\" = $n"
+        fi
         echo '"controller.reference" = "zero"'
         echo '"controller.law" = "RISE"'
         for ((i = 1; i <= n; i++)); do
@@ -170,29 +181,38 @@ chain_spec() { # name system n law [certificate plant names: pendulum|chain]
         done
     } >"$work/$name.toml"
 }
+# The FMI 3.0 loop at every n (one spec per n: a structural parameter cannot be gridded).
+for n in 2 3 4 5 6 7 8 9 10; do
+    for law in rise pid; do
+        chain_spec "chain$n-$law" "$fmu/fmi3/Chain6Loop.ssp" "$n" $law chain 1
+    done
+    sweep "chain$n-rise" --certificate
+    sweep "chain$n-pid"
+done
+# The FMI 2.0 loops of n = 2, 3, 6 and PendulumPlant's ClosedLoop.ssp: the same draws.
+chain_spec chain2-rise-fmi2 "$work/Chain2Loop.ssd" 2 rise
+chain_spec chain3-rise-fmi2 "$work/Chain3Loop.ssd" 3 rise
+chain_spec chain6-rise-fmi2 "$fmu/Chain6Loop.ssp" 6 rise
+for n in 2 3 6; do
+    sweep "chain$n-rise-fmi2" --certificate
+done
 for law in rise pid; do
-    chain_spec "chain2-$law" "$work/Chain2Loop.ssd" 2 $law
-    chain_spec "chain3-$law" "$work/Chain3Loop.ssd" 3 $law
-    chain_spec "chain6-$law" "$fmu/Chain6Loop.ssp" 6 $law
     chain_spec "plant3-$law" "$fmu/ClosedLoop.ssp" 3 $law pendulum
 done
-for n in 2 3 6; do
-    for law in rise pid; do
-        sweep "chain$n-$law"
-    done
-done
-for law in rise pid; do
-    sweep "plant3-$law" --certificate
-done
+sweep plant3-rise --certificate
+sweep plant3-pid
 
-# ---- 4. the certificate's constants against n ------------------------------------------
+# ---- 4. the certificate against n ------------------------------------------------------
 step "rise-cosim gains --plant PendulumChain_n<N> --json, n = 2..10, nominal + $cert_samples uncertain each"
 : >"$work/gains.jsonl"
 for n in 2 3 4 5 6 7 8 9 10; do
+    # The sweeps' controller settings: Proposition 1's conditions for RISE with K_rho = 50, q_d = 0.
+    ctl=(--set controller.reference=zero --set controller.law=RISE)
+    for ((i = 1; i <= n; i++)); do ctl+=(--set "controller.K_rho[$i]=50"); done
     "$python" scripts/euler_lagrange_report.py draws "$n" "$cert_samples" 2026 |
         while IFS= read -r line; do
             read -r -a sets <<<"$line"
-            args=()
+            args=("${ctl[@]}")
             for s in "${sets[@]:1}"; do args+=(--set "$s"); done
             json="$("$cli" gains --plant "PendulumChain_n$n" --json "${args[@]}")"
             printf '{"n": %s, "sample": %s, "gains": %s}\n' "$n" "${sets[0]}" "$(tr -d '\n' <<<"$json")" >>"$work/gains.jsonl"
@@ -200,27 +220,16 @@ for n in 2 3 4 5 6 7 8 9 10; do
 done
 
 # ---- 5. tuned against hand-tuned arm gains ---------------------------------------------
-# `rise-cosim tune --optimize` is written for the paper's three-joint loop (it refuses
-# ArmLoop.ssp), so the arm's gains are searched here with sweeps: TUNE_BUDGET candidates (the
-# hand-tuned start first, then random ones, log-uniform within x/÷ 4 of it, shared by both
-# joints), each on the same 16 tuning arms (seed 7); the best by p95 max|e| over the last
-# 5 s whose runs all end ok and whose p95 TV(u) is at most the start's is then run on the
-# ARM_SAMPLES arms of step 2.
-"$python" scripts/euler_lagrange_report.py candidates "$tune_budget" 11 >"$work/tune-candidates.txt"
-while IFS= read -r line; do
-    read -r -a words <<<"$line"
-    sets=()
-    for w in "${words[@]:1}"; do sets+=("\"controller.${w%%=*}\" = ${w#*=}"); done
-    arm_spec "tune-c${words[0]}" 16 7 "${sets[@]}"
-    if [[ ${words[0]} == 0 ]]; then
-        sweep tune-c0
-    else
-        # A random candidate may destabilise some arms: such runs fail, and the candidate is
-        # out of the search (the report counts them); the hand-tuned start must run ok.
-        SWEEP_CHECK=0 sweep "tune-c${words[0]}"
-    fi
-done <"$work/tune-candidates.txt"
-"$python" scripts/euler_lagrange_report.py pick "$work" "$tune_budget" >"$work/arm-tuned.set"
+# `rise-cosim tune --optimize` on ArmLoop.ssp (n = 2): CMA-ES, TUNE_BUDGET candidates, each on
+# the same 16 tuning arms (seed 7, the uncertainty set of step 2), the objective p95 max|e| over
+# the last 5 s, the constraint p95 TV(u) <= the starting (hand-tuned) gains', every run ok; no
+# certificate (the arm is outside Proposition 1). The tuned gains then run on the ARM_SAMPLES
+# held-out arms of step 2 (seed 2024).
+arm_spec arm-tune 16 7
+step "rise-cosim tune --optimize arm-tune.toml --budget $tune_budget"
+"$cli" tune --optimize "$work/arm-tune.toml" --budget "$tune_budget" --validation-samples 16 \
+    --jobs "$jobs" --quiet --json --ssv "$work/arm-tuned.ssv" >"$work/arm-tune.json"
+"$python" scripts/euler_lagrange_report.py setlines "$work/arm-tune.json" >"$work/arm-tuned.set"
 mapfile -t tuned <"$work/arm-tuned.set"
 arm_spec arm-tuned "$arm_samples" 2024 "${tuned[@]}"
 sweep arm-tuned
