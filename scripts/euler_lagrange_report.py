@@ -288,7 +288,7 @@ def doc(work, img, path, arm_samples, chain_samples, cert_samples, budget, secon
     c3g = sum(1 for r in chain[(3, "rise")] if num(r["cert_global"]) == 1.0)
     c3b = sum(1 for r in chain[(3, "rise")] if num(r["cert_box"]) == 1.0)
     p(f"certificate certifies {pg} of its {len(cert3)} RISE runs over the torus and {pb} over the box each run")
-    p(f"stayed in (the chain's of three: {c3g} and {c3b}).")
+    p(f"stayed in; the FMI 3.0 chain of three, on its own draws: {c3g} and {c3b}.")
     p("")
 
     # --- certificate against n
