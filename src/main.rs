@@ -510,6 +510,22 @@ struct SimulateArgs {
     max_rows: u64,
 }
 
+/// The plant's name for `gains --plant`: its modelIdentifier, but the FMI 3.0
+/// `PendulumChain` (structural `n`) as the chain of the `n` it runs at (`PendulumChain_n<n>`).
+fn gains_plant_name(fmu: &cosim::fmu::Fmu) -> String {
+    let id = fmu.model_identifier();
+    if id != "PendulumChain" {
+        return id.to_owned();
+    }
+    // Its flat `n` starts at the value it runs at (the one set, else the FMU's start).
+    match fmu.variable("n").map(|v| &v.kind) {
+        Ok(model_description::VariableKind::Integer(n)) if n.start.is_some_and(|n| n > 0) => {
+            format!("PendulumChain_n{}", n.start.unwrap_or_default())
+        }
+        _ => id.to_owned(),
+    }
+}
+
 /// `rise-cosim gains` with the scenario and the plant's and controller's --set values of a
 /// run, quoted for a shell: where a certificate warning's details are. `plant` is the
 /// modelIdentifier of the system's `plant` component: a plant `gains --plant` knows besides
@@ -534,7 +550,11 @@ fn gains_command(scenario: Option<&str>, set: &[String], plant: Option<&str>) ->
         words.push(format!("--scenario {s}"));
     }
     for item in set {
-        if item.starts_with("plant.") || item.starts_with("controller.") {
+        // Structural parameters size the FMUs; `gains` takes the size from `--plant`.
+        let structural = ["plant.n=", "plant.n_s=", "controller.n="]
+            .iter()
+            .any(|p| item.starts_with(p));
+        if !structural && (item.starts_with("plant.") || item.starts_with("controller.")) {
             let plain = item
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || "_-.=+,:".contains(c));
@@ -699,7 +719,8 @@ fn simulate(a: SimulateArgs) -> Result<(), Failure> {
                     .components()
                     .iter()
                     .find(|c| c.name == "plant")
-                    .map(|c| c.fmu.model_identifier()),
+                    .map(|c| gains_plant_name(&c.fmu))
+                    .as_deref(),
             ),
         )
     });

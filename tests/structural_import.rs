@@ -209,7 +209,16 @@ fn ten_pendulums_run_with_the_controller_at_n_10() {
         args.extend(["--set".to_owned(), v.to_owned()]);
     }
     let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-    let csv = ok(&ssp, dir.path(), "n10", &refs);
+    let (c, csv, e) = run(&ssp, dir.path(), "n10", &refs);
+    assert_eq!(c, 0, "{e}");
+    // The certificate warning points to `gains` for the chain of ten, without the
+    // structural settings (`gains` sizes the plant from `--plant`).
+    assert!(
+        e.contains("`rise-cosim gains --plant PendulumChain_n10 --set controller.reference=zero")
+            && !e.contains("--set plant.n=")
+            && !e.contains("--set controller.n="),
+        "{e}"
+    );
     let table = Table::read_csv(&dir.path().join("n10.csv")).expect("the CSV");
     for i in 1..=10 {
         let q = table
