@@ -518,12 +518,11 @@ fn gains_plant_name(fmu: &cosim::fmu::Fmu) -> String {
         return id.to_owned();
     }
     // Its flat `n` starts at the value it runs at (the one set, else the FMU's start).
-    match fmu.variable("n").map(|v| &v.kind) {
-        Ok(model_description::VariableKind::Integer(n)) if n.start.is_some_and(|n| n > 0) => {
-            format!("PendulumChain_n{}", n.start.unwrap_or_default())
-        }
-        _ => id.to_owned(),
-    }
+    let n = match fmu.variable("n").map(|v| &v.kind) {
+        Ok(model_description::VariableKind::Integer(v)) => v.start.filter(|&n| n > 0),
+        _ => None,
+    };
+    n.map_or_else(|| id.to_owned(), |n| format!("PendulumChain_n{n}"))
 }
 
 /// `rise-cosim gains` with the scenario and the plant's and controller's --set values of a

@@ -131,7 +131,7 @@ fn chain_module<const N: usize>(d: &ControllerDefaults<N>) -> String {
 }
 
 /// [`chain_controller_defaults`] as the module text of `cert_defaults_n.rs`, for N joints.
-pub fn chain_module_source<const N: usize>() -> String {
+fn chain_module_source<const N: usize>() -> String {
     chain_module(&chain_controller_defaults::<N>())
 }
 

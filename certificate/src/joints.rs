@@ -461,24 +461,9 @@ impl ChainProblem {
     /// The largest `R ∈ [extent, π]` for which every condition holds over `|q_i| ≤ R`, as
     /// [`crate::certified_box`] (bisection to 1e-4 rad).
     pub fn certified_box(&self, gains: &GainsN, grid: GridOptions) -> Option<f64> {
-        let holds = |r: f64| self.holds(gains, r, grid);
-        let lo0 = self.settings.reference.extent().min(PI);
-        if !holds(lo0) {
-            return None;
-        }
-        if holds(PI) {
-            return Some(PI);
-        }
-        let (mut lo, mut hi) = (lo0, PI);
-        while hi - lo > 1e-4 {
-            let mid = 0.5 * (lo + hi);
-            if holds(mid) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        Some(lo)
+        crate::largest_box(self.settings.reference.extent().min(PI), |r| {
+            self.holds(gains, r, grid)
+        })
     }
 
     /// The controller's `cert_*` parameters for this chain with the constants `b`.

@@ -243,7 +243,13 @@ pub fn certified_box(problem: &Problem, norms: &SignalNorms, extent: f64) -> Opt
         )
         .holds
     };
-    let lo0 = extent.min(PI);
+    largest_box(extent.min(PI), holds)
+}
+
+/// The largest half-width `r` in `[lo0, π]` for which `holds(r)`, by bisection to 1e-4
+/// rad (`holds` assumed monotone: a box inside a certified one is certified); `None` when
+/// not even `lo0` holds. Shared by the three-joint and the n-joint certificates.
+pub(crate) fn largest_box(lo0: f64, holds: impl Fn(f64) -> bool) -> Option<f64> {
     if !holds(lo0) {
         return None;
     }

@@ -217,6 +217,8 @@ struct Planned {
     executable: bool,
     declared_size: u64,
     crc32: u32,
+    /// Stored deflated: inflated by [`inflate`], else read through the zip reader.
+    deflated: bool,
 }
 
 /// Extracts `archive` with the default limits into a new private temporary folder.
@@ -1046,6 +1048,7 @@ fn plan_entries<R: Read + io::Seek>(
             is_dir,
             declared_size,
             crc32: entry.crc32(),
+            deflated: entry.compression() == zip::CompressionMethod::Deflated,
         });
     }
     Ok(plan)
@@ -1139,17 +1142,11 @@ fn write_entries<R: Read + io::Seek>(
             }
             out.write_all(chunk).map_err(io_error("write", &target))
         };
-        let deflated = zip
-            .by_index_raw(planned.index)
-            .map_err(|e| corrupt(e.to_string()))?
-            .compression()
-            == zip::CompressionMethod::Deflated;
-        if deflated {
+        if planned.deflated {
             let mut raw = zip
                 .by_index_raw(planned.index)
                 .map_err(|e| corrupt(e.to_string()))?;
-            let crc = raw.crc32();
-            inflate(&mut raw, &mut buffer, crc, &mut sink).map_err(|p| match p {
+            inflate(&mut raw, &mut buffer, planned.crc32, &mut sink).map_err(|p| match p {
                 InflateProblem::Sink(e) => e,
                 InflateProblem::Data(reason) => corrupt(reason),
             })?;
