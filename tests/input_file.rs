@@ -171,3 +171,100 @@ fn a_recorded_output_is_read_after_the_inputs_it_depends_on() {
         );
     }
 }
+
+/// A recorded output that no exchange reads is read with the get of a transfer from its
+/// component when no input it depends on is set after that get: `a.acc` (which depends on
+/// no input) with `a.x` for `b.u`, one `fmi2GetReal` of a per step for both. Its values are
+/// those of a system where `a` has no connection, so that its row makes its own get.
+#[test]
+fn a_recorded_output_no_exchange_reads_is_read_with_the_transfer() {
+    let dir = tempfile::tempdir().unwrap();
+    support::inputs_fmu(dir.path());
+    let ssd = |connected: bool| {
+        let connection = if connected {
+            r#"<ssd:Connection startElement="a" startConnector="x" endElement="b" endConnector="u"/>"#
+        } else {
+            ""
+        };
+        format!(
+            r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="Pair">
+  <ssd:System name="Pair">
+    <ssd:Elements>
+      <ssd:Component name="a" source="Inputs.fmu"/>
+      <ssd:Component name="b" source="Inputs.fmu"/>
+    </ssd:Elements>
+    <ssd:Connections>{connection}</ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>
+"#
+        )
+    };
+    std::fs::write(dir.path().join("pair.ssd"), ssd(true)).unwrap();
+    std::fs::write(dir.path().join("apart.ssd"), ssd(false)).unwrap();
+    std::fs::write(
+        dir.path().join("in.csv"),
+        "time,a.u,a.k,a.b\n0,1,2,1\n0.5,1,3,0\n1,1,3,0\n",
+    )
+    .unwrap();
+    let mut tables = Vec::new();
+    for (system, algorithm) in [
+        ("pair.ssd", "gauss-seidel"),
+        ("pair.ssd", "jacobi"),
+        ("apart.ssd", "gauss-seidel"),
+    ] {
+        let out = format!("{system}-{algorithm}.csv");
+        let o = cli::rise_cosim(
+            &[
+                "simulate",
+                system,
+                "--input",
+                "in.csv",
+                "--algorithm",
+                algorithm,
+                "--columns",
+                "a.x,a.acc",
+                "--log-fmi-calls",
+                "--output",
+                &out,
+                "--quiet",
+            ],
+            dir.path(),
+        );
+        assert_eq!(cli::code(&o), 0, "{}", cli::stderr(&o));
+        let a_gets: Vec<String> = cli::stderr(&o)
+            .lines()
+            .filter(|l| l.starts_with("[a] fmi2GetReal("))
+            .map(str::to_owned)
+            .collect();
+        if system == "pair.ssd" {
+            // One get per step (10 steps) and a few around initialisation, each of both.
+            assert!(
+                a_gets.len() >= 10 && a_gets.len() <= 14,
+                "{algorithm}: {} gets of a: {a_gets:?}",
+                a_gets.len()
+            );
+            assert!(
+                a_gets.iter().all(|l| l.contains("vr=[2, 3]")),
+                "{algorithm}: {a_gets:?}"
+            );
+        }
+        let text = std::fs::read_to_string(dir.path().join(&out)).unwrap();
+        assert_eq!(text.lines().count(), 12, "{system} {algorithm}:\n{text}");
+        tables.push(text);
+    }
+    assert_eq!(
+        tables[0].lines().nth(11),
+        Some("1.0,1.0,30.0"),
+        "{}",
+        tables[0]
+    );
+    assert_eq!(
+        tables[0], tables[2],
+        "a's columns with and without the transfer"
+    );
+    assert_eq!(
+        tables[1], tables[2],
+        "Jacobi: a's columns with and without the transfer"
+    );
+}

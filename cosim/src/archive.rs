@@ -47,6 +47,7 @@ use std::fs::{self, File, OpenOptions};
 use std::io::{self, Read, Write};
 use std::os::unix::fs::{OpenOptionsExt, PermissionsExt};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use zip::ZipArchive;
 use zip::result::ZipError;
@@ -280,7 +281,7 @@ pub fn extract_selected(
     // ctime) match what was recorded when it was last extracted is not read at all.
     let cache = options.cache.as_deref().filter(|c| usable_cache(c));
     if let Some(cache) = cache {
-        remove_stale_temporaries(cache, TEMPORARY_PREFIXES_CACHE, None);
+        sweep_cache_once(cache);
     }
     if let Some(cache) = cache
         && let Some(folder) = index::lookup(cache, archive, options, selection)
@@ -462,6 +463,17 @@ pub fn extract_selected(
         options.max_total_size,
     )?;
     Ok(extracted)
+}
+
+/// [`remove_stale_temporaries`] of the cache folder `cache`, the first time this process
+/// opens an archive through it: a system's archives share one listing of the folder.
+fn sweep_cache_once(cache: &Path) {
+    static SWEPT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+    let mut swept = SWEPT.lock().unwrap_or_else(|p| p.into_inner());
+    if !swept.iter().any(|c| c == cache) {
+        remove_stale_temporaries(cache, TEMPORARY_PREFIXES_CACHE, None);
+        swept.push(cache.to_path_buf());
+    }
 }
 
 /// Name prefixes of the temporary entries this module makes in the cache folder, each

@@ -753,7 +753,11 @@ struct LogContext {
 
 impl LogContext {
     fn clear_problem(&self) {
-        if self.has_problem.swap(false, Ordering::Relaxed) {
+        // A load first: the swap is a locked read-modify-write, and this runs before
+        // every call while a problem is rare.
+        if self.has_problem.load(Ordering::Relaxed)
+            && self.has_problem.swap(false, Ordering::Relaxed)
+        {
             let _ = self.take_problem();
         }
     }
@@ -1230,7 +1234,19 @@ impl Instance {
         self.check(function, raw)
     }
 
+    #[inline]
     fn check(&self, function: &'static str, raw: Fmi2Status) -> Result<Status, FmiError> {
+        // fmi2OK, the usual answer, without the match below (once per call in the loop).
+        if raw == FMI2_OK {
+            return Ok(Status::Ok);
+        }
+        self.check_other(function, raw)
+    }
+
+    /// [`Instance::check`] of any status but fmi2OK.
+    #[cold]
+    #[inline(never)]
+    fn check_other(&self, function: &'static str, raw: Fmi2Status) -> Result<Status, FmiError> {
         match Status::from_raw(raw) {
             Some(s @ (Status::Ok | Status::Warning | Status::Pending)) => Ok(s),
             Some(status) => {

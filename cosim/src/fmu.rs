@@ -197,6 +197,8 @@ fn read_any(source: &Path, root: &Path) -> Result<(ModelDescription, Option<Flat
             })?;
             Ok((flat.description.clone(), Some(flat)))
         }
+        // The bytes in hand are the file's: parsed once, not read again.
+        Ok(version) if version.starts_with("2.") => Ok((parse_description(source, bytes)?, None)),
         _ => Ok((read_description(source, root)?, None)),
     }
 }
@@ -222,19 +224,23 @@ fn read_description(source: &Path, root: &Path) -> Result<ModelDescription, Erro
         }
         _ => {}
     }
-    let model_description = ModelDescription::from_file(&xml_path).map_err(|e| {
-        let suffix = format!(" (in {})", xml_path.display());
-        let message = e
-            .message
-            .strip_suffix(&suffix)
-            .unwrap_or(&e.message)
-            .to_owned();
-        Error::ModelDescription {
+    let bytes = std::fs::read(&xml_path).map_err(|e| Error::Io {
+        action: "read",
+        path: label.clone(),
+        source: e,
+    })?;
+    parse_description(source, bytes)
+}
+
+/// [`read_description`] of the file's `bytes`, once read.
+fn parse_description(source: &Path, bytes: Vec<u8>) -> Result<ModelDescription, Error> {
+    let label = source.join("modelDescription.xml");
+    let model_description =
+        ModelDescription::from_bytes(bytes).map_err(|e| Error::ModelDescription {
             file: label.clone(),
             line: e.line,
-            message,
-        }
-    })?;
+            message: e.message,
+        })?;
     if !model_description.fmi_version.trim().starts_with("2.") {
         return Err(Error::UnsupportedFmiVersion {
             file: label,

@@ -377,13 +377,13 @@ impl Master {
                 Algorithm::Jacobi => (vec![0; system.connections().len()], Some(cycle)),
             },
         };
-        let transfers = plan::transfers(system, &levels);
+        let mut transfers = plan::transfers(system, &levels);
         let (mut records, names, string_columns) = plan::records(system, columns);
         plan::share_transfers(
             system,
             columns,
             &mut records,
-            &transfers,
+            &mut transfers,
             options.algorithm == Algorithm::Jacobi,
         );
         let mut row = vec![0.0; names.len() + 1];

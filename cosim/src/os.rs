@@ -507,6 +507,55 @@ pub(crate) fn process_alive(pid: u32) -> Option<bool> {
     Some(std::path::Path::new("/proc").join(pid.to_string()).exists())
 }
 
+/// The CPU the calling thread is running on, where the system tells (Linux).
+pub(crate) fn current_cpu() -> Option<usize> {
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: no arguments; returns -1 on failure.
+        let cpu = unsafe { libc::sched_getcpu() };
+        usize::try_from(cpu).ok()
+    }
+    #[cfg(not(target_os = "linux"))]
+    None
+}
+
+/// Moves the calling thread to another CPU than `cpu` when it may run on one, and leaves
+/// it free to run anywhere it could before. A helper thread that a busy thread wakes again
+/// and again (the CSV writer) is then woken where it last ran, an idle CPU, instead of
+/// preempting the thread that woke it: the scheduler places a new thread, and wakes a
+/// sleeping one, on the CPU of the thread that made or woke it unless its own last CPU is
+/// idle. Nothing is pinned: the affinity is the caller's again on return.
+pub(crate) fn move_off_cpu(cpu: usize) {
+    #[cfg(target_os = "linux")]
+    {
+        let size = std::mem::size_of::<libc::cpu_set_t>();
+        // SAFETY: an all-zero cpu_set_t is the empty set.
+        let mut allowed: libc::cpu_set_t = unsafe { std::mem::zeroed() };
+        // SAFETY: `allowed` is a valid out-parameter of `size` bytes; 0 is this thread.
+        if unsafe { libc::sched_getaffinity(0, size, &mut allowed) } != 0
+            || cpu >= libc::CPU_SETSIZE as usize
+            // SAFETY: `cpu` is below CPU_SETSIZE; `allowed` is a valid set.
+            || !unsafe { libc::CPU_ISSET(cpu, &allowed) }
+            // SAFETY: `allowed` is a valid set.
+            || unsafe { libc::CPU_COUNT(&allowed) } < 2
+        {
+            return;
+        }
+        let mut elsewhere = allowed;
+        // SAFETY: `cpu` is below CPU_SETSIZE; `elsewhere` is a valid set.
+        unsafe { libc::CPU_CLR(cpu, &mut elsewhere) };
+        // SAFETY: valid sets of `size` bytes for this thread. The first call returns once
+        // the thread runs on a CPU of `elsewhere`; the second only widens the set again.
+        unsafe {
+            if libc::sched_setaffinity(0, size, &elsewhere) == 0 {
+                libc::sched_setaffinity(0, size, &allowed);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = cpu;
+}
+
 /// The bytes available to an unprivileged user on the file system holding `path`
 /// (`statvfs`'s `f_bavail × f_frsize`).
 pub fn available_space(path: &std::path::Path) -> std::io::Result<u64> {

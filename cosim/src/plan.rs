@@ -3,7 +3,7 @@
 //! ([`Transfer`]: one `fmi2Get*` and one `fmi2Set*` per group) and for every group of
 //! recorded columns ([`RecordGroup`]: one `fmi2Get*` per group and row).
 
-use model_description::BaseType;
+use model_description::{BaseType, Causality};
 
 use crate::fmi2::FmiError;
 use crate::isolate::Slave;
@@ -42,10 +42,10 @@ impl Buffer {
         }
     }
 
-    /// `fmi2Set*` of `vrs` from the buffer.
+    /// `fmi2Set*` of `vrs` from the buffer's first `vrs.len()` values.
     fn set(&self, inst: &mut Slave, vrs: &[u32]) -> Result<(), FmiError> {
         match self {
-            Buffer::Real(v) => inst.set_real(vrs, v),
+            Buffer::Real(v) => inst.set_real(vrs, &v[..vrs.len()]),
             Buffer::Integer(v) => inst.set_integer(vrs, v),
             Buffer::Boolean(v) => inst.set_boolean(vrs, v),
             Buffer::String(v) => inst.set_string(vrs, v),
@@ -60,6 +60,8 @@ impl Buffer {
 pub(crate) struct Transfer {
     pub src: usize,
     pub dst: usize,
+    /// The connected outputs (one per `dst_vrs`), then any recorded Real outputs of `src`
+    /// read with them ([`share_transfers`]): one `fmi2GetReal` for both.
     src_vrs: Vec<u32>,
     dst_vrs: Vec<u32>,
     buffer: Buffer,
@@ -244,16 +246,21 @@ pub(crate) fn records(
 /// that output depends on (ModelStructure, as [`order::output_dependencies`] reads it:
 /// every input when nothing is declared) is set after the transfer's get: with
 /// Gauss–Seidel (each transfer gets, then sets) by this or a later transfer, with Jacobi
-/// (every get, then every set) by any. Such a value, and any not read by an exchange, the
-/// group reads from the FMU itself.
+/// (every get, then every set) by any.
+///
+/// A recorded Real output that no exchange reads is added to the get of a Real transfer
+/// from its component after which it is fresh in that sense (the last such transfer):
+/// the same value as a get of its own after the exchange, with one FMI call fewer per
+/// row. Any other value (not an output, or no such transfer) the group reads from the
+/// FMU itself.
 pub(crate) fn share_transfers(
     system: &System,
     columns: &[VarRef],
     records: &mut [RecordGroup],
-    transfers: &[Transfer],
+    transfers: &mut [Transfer],
     jacobi: bool,
 ) {
-    let fresh = |i: usize, output: VarRef| {
+    let fresh = |transfers: &[Transfer], i: usize, output: VarRef| {
         let inputs: Vec<u32> = order::output_dependencies(system, output)
             .into_iter()
             .map(|v| system.variable(v).value_reference)
@@ -267,19 +274,44 @@ pub(crate) fn share_transfers(
         if !matches!(g.buffer, Buffer::Real(_)) {
             continue;
         }
-        let found: Option<Vec<(usize, usize)>> = g
+        let real_from = |t: &Transfer| t.src == g.component && matches!(t.buffer, Buffer::Real(_));
+        // Per value: where an exchange reads it (transfer, index), or the transfer to add
+        // it to; all of them, or none (the group then makes its own get).
+        let reads: Option<Vec<Result<(usize, usize), usize>>> = g
             .places
             .iter()
             .zip(&g.vrs)
             .map(|(&place, vr)| {
                 let output = columns[place - 1];
-                transfers.iter().enumerate().find_map(|(i, t)| {
-                    let real = matches!(t.buffer, Buffer::Real(_));
+                let read = transfers.iter().enumerate().find_map(|(i, t)| {
                     let k = t.src_vrs.iter().position(|v| v == vr)?;
-                    (real && t.src == g.component && fresh(i, output)).then_some((i, k))
-                })
+                    (real_from(t) && fresh(transfers, i, output)).then_some((i, k))
+                });
+                match read {
+                    Some(at) => Some(Ok(at)),
+                    None if system.variable(output).causality == Causality::Output => (0
+                        ..transfers.len())
+                        .rev()
+                        .find(|&i| real_from(&transfers[i]) && fresh(transfers, i, output))
+                        .map(Err),
+                    None => None,
+                }
             })
             .collect();
+        let found = reads.map(|reads| {
+            reads
+                .into_iter()
+                .zip(&g.vrs)
+                .map(|(read, &vr)| {
+                    read.unwrap_or_else(|i| {
+                        let t = &mut transfers[i];
+                        t.src_vrs.push(vr);
+                        t.buffer = Buffer::new(BaseType::Real, t.src_vrs.len());
+                        (i, t.src_vrs.len() - 1)
+                    })
+                })
+                .collect::<Vec<_>>()
+        });
         g.shared_run = found.as_ref().and_then(|f| {
             let &(i, k) = f.first()?;
             let run = f

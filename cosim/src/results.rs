@@ -872,10 +872,15 @@ impl CsvWriter {
             shared: Arc::clone(&shared),
         };
         let alive = AliveGuard(Arc::clone(&shared));
+        let master_cpu = os::current_cpu();
         let thread = std::thread::Builder::new()
             .name("cosim-csv".to_owned())
             .spawn(move || -> io::Result<()> {
                 let _alive = alive;
+                // Run beside the master, not in its place at every chunk.
+                if let Some(cpu) = master_cpu {
+                    os::move_off_cpu(cpu);
+                }
                 let shared = Arc::clone(&out.shared);
                 let mut fmt = Formatter {
                     width,
