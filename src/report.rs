@@ -820,7 +820,7 @@ impl RunningVariation {
 
 /// The five figures of [`paper_sweep_metric`] computed on the fly, in one pass: running
 /// sums for the whole-run RMS and the total variation in [10, 20] s, and the points of the
-/// trailing [`FINAL_WINDOW`] (the last 5 s are known only at the end) in ring buffers
+/// trailing [`FINAL_WINDOW`] (the last 5 s are known only at the end) in one flat buffer
 /// whose memory is kept from run to run. The columns are `controller.e[i]`,
 /// `controller.u[i]` per joint, then `plant.d[i]` per joint when `with_d`. The values are
 /// those of [`metrics`] over the stored columns, bit for bit (`tests/report.rs` checks it on
@@ -835,10 +835,13 @@ pub struct PaperStream {
     last_time: f64,
     rms: Vec<RunningRms>,
     tv: Vec<RunningVariation>,
-    /// The trailing window: times, e per joint, u + d per joint.
-    window_time: std::collections::VecDeque<f64>,
-    window_e: Vec<std::collections::VecDeque<f64>>,
-    window_ud: Vec<std::collections::VecDeque<f64>>,
+    /// The trailing window, one record per point from record `first` on: its time, e per
+    /// joint, then u + d per joint when `with_d`.
+    window: Vec<f64>,
+    first: usize,
+    /// One column of the window, gathered at the end.
+    column: Vec<f64>,
+    times: Vec<f64>,
 }
 
 impl PaperStream {
@@ -852,24 +855,48 @@ impl PaperStream {
             last_time: f64::NAN,
             rms: Vec::with_capacity(joints),
             tv: Vec::with_capacity(joints),
-            window_time: std::collections::VecDeque::new(),
-            window_e: vec![std::collections::VecDeque::new(); joints],
-            window_ud: vec![std::collections::VecDeque::new(); if with_d { joints } else { 0 }],
+            window: Vec::new(),
+            first: 0,
+            column: Vec::new(),
+            times: Vec::new(),
         };
         cosim::sweep::metrics::MetricState::start(&mut s);
         s
     }
 
+    /// Values per window record.
+    fn stride(&self) -> usize {
+        1 + if self.with_d { 2 } else { 1 } * self.joints
+    }
+
     /// Drops the points before the trailing window of a run whose last time is `t`: those
     /// cannot be in the window of any later last time either (T − 5 − slack only grows).
+    /// The records left are moved to the front once the dropped ones are the larger part.
     fn prune(&mut self, t: f64) {
         let from = t - FINAL_WINDOW - TIME_SLACK;
-        while self.window_time.front().is_some_and(|&t0| t0 < from) {
-            self.window_time.pop_front();
-            for w in self.window_e.iter_mut().chain(&mut self.window_ud) {
-                w.pop_front();
-            }
+        let stride = self.stride();
+        while self
+            .window
+            .get(self.first * stride)
+            .is_some_and(|&t0| t0 < from)
+        {
+            self.first += 1;
         }
+        if self.first * stride * 2 > self.window.len() && self.first > 64 {
+            self.window.drain(..self.first * stride);
+            self.first = 0;
+        }
+    }
+
+    /// Column `c` of the window's records into [`PaperStream::column`].
+    fn gather(&mut self, c: usize) {
+        let stride = self.stride();
+        self.column.clear();
+        self.column.extend(
+            self.window[self.first * stride..]
+                .chunks_exact(stride)
+                .map(|r| r[c]),
+        );
     }
 }
 
@@ -882,10 +909,8 @@ impl cosim::sweep::metrics::MetricState for PaperStream {
         self.rms.resize(self.joints, RunningRms::new());
         self.tv.clear();
         self.tv.resize(self.joints, RunningVariation::new());
-        self.window_time.clear();
-        for w in self.window_e.iter_mut().chain(&mut self.window_ud) {
-            w.clear();
-        }
+        self.window.clear();
+        self.first = 0;
     }
 
     fn point(&mut self, t: f64, values: &[f64]) {
@@ -899,18 +924,22 @@ impl cosim::sweep::metrics::MetricState for PaperStream {
         self.n += 1;
         self.last_time = t;
         let in_tv = t >= TV_WINDOW.0 - TIME_SLACK && t <= TV_WINDOW.1 + TIME_SLACK;
-        for j in 0..self.joints {
-            let (e, u) = (values[2 * j], values[2 * j + 1]);
-            self.rms[j].push(t, e);
+        let n = self.joints;
+        let (eu, d) = values.split_at(2 * n);
+        self.window.push(t);
+        for ((pair, rms), tv) in eu.chunks_exact(2).zip(&mut self.rms).zip(&mut self.tv) {
+            let (e, u) = (pair[0], pair[1]);
+            rms.push(t, e);
             if in_tv {
-                self.tv[j].push(t, u);
+                tv.push(t, u);
             }
-            self.window_e[j].push_back(e);
-            if self.with_d {
-                self.window_ud[j].push_back(u + values[2 * self.joints + j]);
+            self.window.push(e);
+        }
+        if self.with_d {
+            for (pair, &d) in eu.chunks_exact(2).zip(d) {
+                self.window.push(pair[1] + d);
             }
         }
-        self.window_time.push_back(t);
         self.prune(t);
     }
 
@@ -920,8 +949,8 @@ impl cosim::sweep::metrics::MetricState for PaperStream {
         }
         let stop_time = self.last_time;
         self.prune(stop_time);
-        let time = self.window_time.make_contiguous();
-        let time: &[f64] = time;
+        self.gather(0);
+        std::mem::swap(&mut self.times, &mut self.column);
         let (mut max_e, mut rms_e, mut rms_last, mut max_ud) = (
             f64::NEG_INFINITY,
             f64::NEG_INFINITY,
@@ -930,12 +959,14 @@ impl cosim::sweep::metrics::MetricState for PaperStream {
         );
         let mut tv = Some(f64::NEG_INFINITY);
         for j in 0..self.joints {
-            let e: &[f64] = self.window_e[j].make_contiguous();
+            self.gather(1 + j);
+            let e: &[f64] = &self.column;
             max_e = worse(max_e, max_abs(e));
             rms_e = worse(rms_e, self.rms[j].value());
-            rms_last = worse(rms_last, rms(time, e));
+            rms_last = worse(rms_last, rms(&self.times, e));
             if self.with_d {
-                max_ud = worse(max_ud, max_abs(self.window_ud[j].make_contiguous()));
+                self.gather(1 + self.joints + j);
+                max_ud = worse(max_ud, max_abs(&self.column));
             }
             tv = match (tv, self.tv[j].value()) {
                 (Some(acc), Some(v)) => Some(worse(acc, v)),

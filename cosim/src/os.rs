@@ -507,53 +507,66 @@ pub(crate) fn process_alive(pid: u32) -> Option<bool> {
     Some(std::path::Path::new("/proc").join(pid.to_string()).exists())
 }
 
-/// The CPU the calling thread is running on, where the system tells (Linux).
-pub(crate) fn current_cpu() -> Option<usize> {
+/// Spawns `f` on a new thread made by `builder`, started on another CPU than the caller's
+/// when it may run on one, and free to run anywhere the caller may once started (nothing
+/// stays pinned). The scheduler of some hosts (a 2-CPU virtual machine, measured in
+/// docs/benchmarks.md) places a new thread, and wakes a sleeping one, on the CPU of the
+/// thread that made or woke it unless the sleeper's last CPU is idle: a helper that the
+/// master wakes at every chunk (the CSV writer), or one made to work beside it (opening a
+/// system's archives), then ran in the master's place instead of beside it.
+pub(crate) fn spawn_beside<F, T>(
+    builder: std::thread::Builder,
+    f: F,
+) -> std::io::Result<std::thread::JoinHandle<T>>
+where
+    F: FnOnce() -> T + Send + 'static,
+    T: Send + 'static,
+{
     #[cfg(target_os = "linux")]
     {
-        // SAFETY: no arguments; returns -1 on failure.
-        let cpu = unsafe { libc::sched_getcpu() };
-        usize::try_from(cpu).ok()
-    }
-    #[cfg(not(target_os = "linux"))]
-    None
-}
-
-/// Moves the calling thread to another CPU than `cpu` when it may run on one, and leaves
-/// it free to run anywhere it could before. A helper thread that a busy thread wakes again
-/// and again (the CSV writer) is then woken where it last ran, an idle CPU, instead of
-/// preempting the thread that woke it: the scheduler places a new thread, and wakes a
-/// sleeping one, on the CPU of the thread that made or woke it unless its own last CPU is
-/// idle. Nothing is pinned: the affinity is the caller's again on return.
-pub(crate) fn move_off_cpu(cpu: usize) {
-    #[cfg(target_os = "linux")]
-    {
+        use std::os::unix::thread::JoinHandleExt;
         let size = std::mem::size_of::<libc::cpu_set_t>();
         // SAFETY: an all-zero cpu_set_t is the empty set.
         let mut allowed: libc::cpu_set_t = unsafe { std::mem::zeroed() };
-        // SAFETY: `allowed` is a valid out-parameter of `size` bytes; 0 is this thread.
-        if unsafe { libc::sched_getaffinity(0, size, &mut allowed) } != 0
-            || cpu >= libc::CPU_SETSIZE as usize
-            // SAFETY: `cpu` is below CPU_SETSIZE; `allowed` is a valid set.
-            || !unsafe { libc::CPU_ISSET(cpu, &allowed) }
-            // SAFETY: `allowed` is a valid set.
-            || unsafe { libc::CPU_COUNT(&allowed) } < 2
-        {
-            return;
-        }
-        let mut elsewhere = allowed;
-        // SAFETY: `cpu` is below CPU_SETSIZE; `elsewhere` is a valid set.
-        unsafe { libc::CPU_CLR(cpu, &mut elsewhere) };
-        // SAFETY: valid sets of `size` bytes for this thread. The first call returns once
-        // the thread runs on a CPU of `elsewhere`; the second only widens the set again.
-        unsafe {
-            if libc::sched_setaffinity(0, size, &elsewhere) == 0 {
-                libc::sched_setaffinity(0, size, &allowed);
-            }
-        }
+        // SAFETY: `allowed` is a valid out-parameter of `size` bytes; 0 is this thread;
+        // sched_getcpu takes nothing and returns -1 on failure.
+        let (got, cpu) = unsafe {
+            (
+                libc::sched_getaffinity(0, size, &mut allowed) == 0,
+                libc::sched_getcpu(),
+            )
+        };
+        let elsewhere = usize::try_from(cpu).ok().and_then(|cpu| {
+            // SAFETY: `cpu` is checked below CPU_SETSIZE; `allowed` is a valid set.
+            let usable = got
+                && cpu < libc::CPU_SETSIZE as usize
+                && unsafe { libc::CPU_ISSET(cpu, &allowed) && libc::CPU_COUNT(&allowed) >= 2 };
+            usable.then(|| {
+                let mut set = allowed;
+                // SAFETY: `cpu` is below CPU_SETSIZE; `set` is a valid set.
+                unsafe { libc::CPU_CLR(cpu, &mut set) };
+                set
+            })
+        });
+        let Some(elsewhere) = elsewhere else {
+            return builder.spawn(f);
+        };
+        // The new thread widens its set again only once it was narrowed (or not at all).
+        let (placed, wait) = std::sync::mpsc::channel::<()>();
+        let handle = builder.spawn(move || {
+            let _ = wait.recv();
+            // SAFETY: a valid set of `size` bytes for this thread.
+            unsafe { libc::sched_setaffinity(0, size, &allowed) };
+            f()
+        })?;
+        // SAFETY: the thread is alive until joined (the handle is ours); a valid set of
+        // `size` bytes. A runnable thread moves at once to a CPU of the set.
+        unsafe { libc::pthread_setaffinity_np(handle.as_pthread_t(), size, &elsewhere) };
+        let _ = placed.send(());
+        Ok(handle)
     }
     #[cfg(not(target_os = "linux"))]
-    let _ = cpu;
+    builder.spawn(f)
 }
 
 /// The bytes available to an unprivileged user on the file system holding `path`

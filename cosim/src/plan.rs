@@ -179,6 +179,9 @@ pub(crate) struct RecordGroup {
     shared: Option<Vec<(usize, usize)>>,
     /// When `shared` is one run `k, k+1, ..` of one transfer `i`'s buffer: `(i, k)`.
     shared_run: Option<(usize, usize)>,
+    /// Otherwise, when every value of `shared` is in one transfer `i`'s buffer: `i` and
+    /// the index of each value there (in the order of the group's values).
+    shared_one: Option<(usize, Vec<usize>)>,
     buffer: Buffer,
 }
 
@@ -215,6 +218,7 @@ pub(crate) fn records(
                         direct: None,
                         shared: None,
                         shared_run: None,
+                        shared_one: None,
                         buffer: Buffer::Real(Vec::new()),
                     },
                 ));
@@ -312,6 +316,12 @@ pub(crate) fn share_transfers(
                 })
                 .collect::<Vec<_>>()
         });
+        g.shared_one = found.as_ref().and_then(|f| {
+            let &(i, _) = f.first()?;
+            f.iter()
+                .all(|&(ij, _)| ij == i)
+                .then(|| (i, f.iter().map(|&(_, k)| k).collect()))
+        });
         g.shared_run = found.as_ref().and_then(|f| {
             let &(i, k) = f.first()?;
             let run = f
@@ -355,6 +365,14 @@ impl RecordGroup {
             {
                 let n = shared.len();
                 row[start..start + n].copy_from_slice(&v[k..k + n]);
+                return Ok(());
+            }
+            if let (Some(start), Some((i, ks))) = (self.direct, &self.shared_one)
+                && let Buffer::Real(v) = &transfers[*i].buffer
+            {
+                for (x, &k) in row[start..start + ks.len()].iter_mut().zip(ks) {
+                    *x = v[k];
+                }
                 return Ok(());
             }
             for (&p, &(i, k)) in self.places.iter().zip(shared) {

@@ -872,15 +872,11 @@ impl CsvWriter {
             shared: Arc::clone(&shared),
         };
         let alive = AliveGuard(Arc::clone(&shared));
-        let master_cpu = os::current_cpu();
-        let thread = std::thread::Builder::new()
-            .name("cosim-csv".to_owned())
-            .spawn(move || -> io::Result<()> {
+        // Beside the master, not in its place at every chunk.
+        let thread = os::spawn_beside(
+            std::thread::Builder::new().name("cosim-csv".to_owned()),
+            move || -> io::Result<()> {
                 let _alive = alive;
-                // Run beside the master, not in its place at every chunk.
-                if let Some(cpu) = master_cpu {
-                    os::move_off_cpu(cpu);
-                }
                 let shared = Arc::clone(&out.shared);
                 let mut fmt = Formatter {
                     width,
@@ -939,12 +935,13 @@ impl CsvWriter {
                     }
                 }
                 out.flush()
-            })
-            .map_err(|source| Error::Io {
-                action: "start the writer thread for",
-                path: path.clone(),
-                source,
-            })?;
+            },
+        )
+        .map_err(|source| Error::Io {
+            action: "start the writer thread for",
+            path: path.clone(),
+            source,
+        })?;
         let drain: Arc<dyn os::CrashDrain> = shared.clone();
         os::register_drain(Arc::downgrade(&drain));
         Ok(CsvWriter {

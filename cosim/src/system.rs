@@ -159,6 +159,61 @@ fn structural_value(p: &ssp::Parameter) -> Result<u64, Error> {
     }
 }
 
+/// [`Fmu::open`] of every path, several at a time (up to the CPUs available, one thread
+/// each, started beside this one: [`crate::os::spawn_beside`]): a system's archives are
+/// extracted and loaded side by side. The outcomes are in the order of `paths`.
+fn open_all(paths: &[&Path]) -> Vec<Result<Fmu, Error>> {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let threads = std::thread::available_parallelism()
+        .map_or(1, usize::from)
+        .min(paths.len());
+    if threads <= 1 {
+        return paths.iter().map(Fmu::open).collect();
+    }
+    let owned: Arc<Vec<PathBuf>> = Arc::new(paths.iter().map(|p| p.to_path_buf()).collect());
+    let next = Arc::new(AtomicUsize::new(0));
+    let work = {
+        let (owned, next) = (Arc::clone(&owned), Arc::clone(&next));
+        move || {
+            let mut done = Vec::new();
+            loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(path) = owned.get(i) else {
+                    return done;
+                };
+                done.push((i, Fmu::open(path)));
+            }
+        }
+    };
+    let helpers: Vec<_> = (1..threads)
+        .filter_map(|_| {
+            crate::os::spawn_beside(
+                std::thread::Builder::new().name("cosim-open".to_owned()),
+                work.clone(),
+            )
+            .ok()
+        })
+        .collect();
+    let mut outcomes: Vec<Option<Result<Fmu, Error>>> = paths.iter().map(|_| None).collect();
+    let mut take = |done: Vec<(usize, Result<Fmu, Error>)>| {
+        for (i, outcome) in done {
+            outcomes[i] = Some(outcome);
+        }
+    };
+    take(work());
+    for helper in helpers {
+        match helper.join() {
+            Ok(done) => take(done),
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    }
+    outcomes
+        .into_iter()
+        .map(|o| o.expect("every archive opened"))
+        .collect()
+}
+
 fn system_error(file: &Path, line: Option<usize>, message: String) -> Error {
     Error::System {
         file: file.to_path_buf(),
@@ -403,41 +458,67 @@ impl System {
         structural: &[StructuralValue],
     ) -> Result<System, Error> {
         let file = d.file.clone();
-        let mut components: Vec<Component> = Vec::new();
-        let mut index: HashMap<String, usize> = HashMap::new();
+        // Each component's checks, in order; the archives of those that pass are then
+        // opened at the same time (extraction, the modelDescription, the binary), and the
+        // outcomes taken in order again: the first error is the one a sequential open
+        // would have met.
+        let mut names: std::collections::HashSet<&str> = std::collections::HashSet::new();
+        let mut checked: Vec<Result<(PathBuf, PathBuf), Error>> = Vec::new();
         for c in &d.components {
-            if c.name.is_empty() {
-                return Err(system_error(
+            let what = format!("component `{}`", c.name);
+            let check = if c.name.is_empty() {
+                Err(system_error(
                     &file,
                     Some(c.line),
                     "a component has an empty name".to_owned(),
-                ));
-            }
-            if index.contains_key(&c.name) {
-                return Err(system_error(
+                ))
+            } else if !names.insert(&c.name) {
+                Err(system_error(
                     &file,
                     Some(c.line),
                     format!("a second component is named `{}`", c.name),
-                ));
-            }
-            let what = format!("component `{}`", c.name);
-            let (path, label) =
-                Self::resolve_source(&c.source, base, archive, &file, c.line, &what)?;
-            if !path.is_file() {
-                return Err(system_error(
-                    &file,
-                    Some(c.line),
-                    format!("{what}: its source {} does not exist", label.display()),
-                ));
-            }
-            let fmu = Fmu::open(&path).map_err(|e| {
-                system_error(
-                    &file,
-                    Some(c.line),
-                    format!("{what} ({}): {e}", label.display()),
+                ))
+            } else {
+                Self::resolve_source(&c.source, base, archive, &file, c.line, &what).and_then(
+                    |(path, label)| {
+                        if path.is_file() {
+                            Ok((path, label))
+                        } else {
+                            Err(system_error(
+                                &file,
+                                Some(c.line),
+                                format!("{what}: its source {} does not exist", label.display()),
+                            ))
+                        }
+                    },
                 )
-            })?;
-            index.insert(c.name.clone(), components.len());
+            };
+            let failed = check.is_err();
+            checked.push(check);
+            if failed {
+                // Nothing after the first failure is opened.
+                break;
+            }
+        }
+        let paths: Vec<&Path> = checked
+            .iter()
+            .filter_map(|c| c.as_ref().ok().map(|(path, _)| path.as_path()))
+            .collect();
+        let mut opened = open_all(&paths).into_iter();
+        let mut components: Vec<Component> = Vec::new();
+        for (c, check) in d.components.iter().zip(checked) {
+            let (_, label) = check?;
+            let what = format!("component `{}`", c.name);
+            let fmu = opened
+                .next()
+                .expect("one outcome per archive opened")
+                .map_err(|e| {
+                    system_error(
+                        &file,
+                        Some(c.line),
+                        format!("{what} ({}): {e}", label.display()),
+                    )
+                })?;
             if let Some(interface) = c.implementation
                 && !fmu.offers(interface)
             {

@@ -955,8 +955,9 @@ impl RowSink for Tee<'_> {
 struct MetricSink {
     /// Per group of the plan: its state, for a streaming group.
     states: Vec<Option<Box<dyn metrics::MetricState>>>,
-    /// Per group, the indices of its columns in the recorded row (time excluded).
-    columns: Vec<Vec<usize>>,
+    /// Per group, the indices of its columns in the recorded row (time excluded), or
+    /// `None` when they are the whole row in order (the row is passed as it is).
+    columns: Vec<Option<Vec<usize>>>,
     /// The stored columns, when a group needs them.
     stored: Option<Results>,
     buffer: Vec<f64>,
@@ -969,9 +970,17 @@ impl MetricSink {
             .iter()
             .any(Option::is_none)
             .then(|| Results::new(plan.recorded()));
+        let width = plan.record.len();
+        let columns = plan
+            .metric_columns
+            .iter()
+            .map(|c| {
+                (c.len() != width || c.iter().enumerate().any(|(i, &j)| i != j)).then(|| c.clone())
+            })
+            .collect();
         MetricSink {
             states,
-            columns: plan.metric_columns.clone(),
+            columns,
             stored,
             buffer: Vec::new(),
         }
@@ -1014,10 +1023,14 @@ impl RowSink for MetricSink {
             .split_first()
             .ok_or_else(|| std::io::Error::other("a row without its time"))?;
         for (state, columns) in self.states.iter_mut().zip(&self.columns) {
-            if let Some(state) = state {
-                self.buffer.clear();
-                self.buffer.extend(columns.iter().map(|&j| rest[j]));
-                state.point(time, &self.buffer);
+            match (state, columns) {
+                (Some(state), Some(columns)) => {
+                    self.buffer.clear();
+                    self.buffer.extend(columns.iter().map(|&j| rest[j]));
+                    state.point(time, &self.buffer);
+                }
+                (Some(state), None) => state.point(time, rest),
+                (None, _) => {}
             }
         }
         if let Some(r) = &mut self.stored {
