@@ -752,12 +752,19 @@ struct LogContext {
 }
 
 impl LogContext {
+    #[inline(always)]
     fn clear_problem(&self) {
         // A load first: the swap is a locked read-modify-write, and this runs before
         // every call while a problem is rare.
-        if self.has_problem.load(Ordering::Relaxed)
-            && self.has_problem.swap(false, Ordering::Relaxed)
-        {
+        if self.has_problem.load(Ordering::Relaxed) {
+            self.forget_problem();
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn forget_problem(&self) {
+        if self.has_problem.swap(false, Ordering::Relaxed) {
             let _ = self.take_problem();
         }
     }
@@ -1194,33 +1201,59 @@ impl Instance {
     }
 
     /// Refuses calls after fmi2Fatal and forgets problems logged by earlier calls.
+    #[inline(always)]
     fn ready(&self, function: &'static str) -> Result<(), FmiError> {
         if self.library.is_poisoned() {
-            return Err(self.error(function, FmiErrorKind::AfterFatal));
+            return Err(self.cold_error(function, FmiErrorKind::AfterFatal));
         }
         self.log.clear_problem();
         Ok(())
     }
 
+    /// [`Instance::error`] on a path the calls rarely take, kept out of their code.
+    #[cold]
+    #[inline(never)]
+    fn cold_error(&self, function: &'static str, kind: FmiErrorKind) -> FmiError {
+        self.error(function, kind)
+    }
+
     /// [`Instance::check`], and one trace line `[instance] function(args) -> status` when
     /// tracing is on (`args` is only evaluated then).
+    #[inline(always)]
     fn traced(
         &self,
         function: &'static str,
         raw: Fmi2Status,
-        args: impl FnOnce() -> String,
+        args: impl Fn() -> String,
     ) -> Result<Status, FmiError> {
         self.traced_out(function, raw, args, String::new)
     }
 
     /// [`Instance::traced`] for calls that return values: the line ends with `: values`.
+    #[inline(always)]
     fn traced_out(
         &self,
         function: &'static str,
         raw: Fmi2Status,
-        args: impl FnOnce() -> String,
-        out: impl FnOnce() -> String,
+        args: impl Fn() -> String,
+        out: impl Fn() -> String,
     ) -> Result<Status, FmiError> {
+        if self.trace.is_some() {
+            self.trace_call(function, raw, &args, &out);
+        }
+        self.check(function, raw)
+    }
+
+    /// The trace line of [`Instance::traced_out`], out of the calls' way.
+    #[cold]
+    #[inline(never)]
+    fn trace_call(
+        &self,
+        function: &'static str,
+        raw: Fmi2Status,
+        args: &dyn Fn() -> String,
+        out: &dyn Fn() -> String,
+    ) {
         if let Some(trace) = &self.trace {
             let status = Status::from_raw(raw).map_or_else(|| raw.to_string(), |s| s.to_string());
             let out = out();
@@ -1231,7 +1264,6 @@ impl Instance {
                 args()
             ));
         }
-        self.check(function, raw)
     }
 
     #[inline]
@@ -1274,7 +1306,7 @@ impl Instance {
         if expected == actual {
             Ok(())
         } else {
-            Err(self.error(function, FmiErrorKind::LengthMismatch { expected, actual }))
+            Err(self.cold_error(function, FmiErrorKind::LengthMismatch { expected, actual }))
         }
     }
 

@@ -854,9 +854,13 @@ impl Master {
 /// and fmi2Terminated = true); fmi2Discard without it stays a failure, and fmi2Pending (an
 /// asynchronous step, which this master never asks for) is refused with its reason after
 /// fmi2CancelStep.
+#[inline(always)]
 fn step(inst: &mut Slave, t: f64, h: f64) -> Result<Option<EndedByFmu>, FmiError> {
-    let outcome = inst.do_step(t, h, true);
-    step_outcome(inst, t, h, outcome)
+    match inst.do_step(t, h, true) {
+        // The usual outcome, without the call below.
+        Ok(Status::Ok | Status::Warning) => Ok(None),
+        outcome => step_outcome(inst, t, h, outcome),
+    }
 }
 
 /// [`step`] after `fmi2DoStep` returned `outcome`.

@@ -30,6 +30,7 @@ impl Buffer {
     }
 
     /// `fmi2Get*` of `vrs` into the buffer.
+    #[inline(always)]
     fn get(&mut self, inst: &mut Slave, vrs: &[u32]) -> Result<(), FmiError> {
         match self {
             Buffer::Real(v) => inst.get_real(vrs, v).map(drop),
@@ -43,6 +44,7 @@ impl Buffer {
     }
 
     /// `fmi2Set*` of `vrs` from the buffer's first `vrs.len()` values.
+    #[inline(always)]
     fn set(&self, inst: &mut Slave, vrs: &[u32]) -> Result<(), FmiError> {
         match self {
             Buffer::Real(v) => inst.set_real(vrs, &v[..vrs.len()]),
@@ -69,11 +71,13 @@ pub(crate) struct Transfer {
 
 impl Transfer {
     /// Reads the source outputs.
+    #[inline(always)]
     pub fn get(&mut self, instances: &mut [Slave]) -> Result<(), FmiError> {
         self.buffer.get(&mut instances[self.src], &self.src_vrs)
     }
 
     /// Writes them to the destination inputs.
+    #[inline(always)]
     pub fn set(&self, instances: &mut [Slave]) -> Result<(), FmiError> {
         self.buffer.set(&mut instances[self.dst], &self.dst_vrs)
     }

@@ -154,7 +154,7 @@ macro_rules! forward {
     ($( $(#[$doc:meta])* $name:ident ( $($arg:ident : $ty:ty),* ) -> $ret:ty; )*) => {
         $(
             $(#[$doc])*
-            #[inline]
+            #[inline(always)]
             pub fn $name(&mut self $(, $arg: $ty)*) -> $ret {
                 match self {
                     Slave::Local(i) => i.$name($($arg),*),
