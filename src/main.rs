@@ -1205,7 +1205,11 @@ fn cache(clear: bool) -> Result<(), Failure> {
                 if let Some(t) = s.extracted {
                     about.push(format!("extracted {}", utc(t)));
                 }
-                let gone = if s.archive.exists() {
+                // An archive read inside another (an SSP's component) is there while that
+                // one is.
+                let gone = if s.archive.exists()
+                    || cosim::archive::source::split_at_file(&s.archive).is_some()
+                {
                     ""
                 } else {
                     " (no longer there)"

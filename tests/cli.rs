@@ -561,3 +561,54 @@ fn parameters_file_is_applied_after_the_scenario_and_before_set() {
     assert_eq!(code(&o), 3);
     assert!(stderr(&o).contains("K_rho[1]"), "{}", stderr(&o));
 }
+
+/// The SSP's components, stored in it by fmu-pack, are read in place: a run with an empty
+/// cache writes no `.fmu` file into it, and `rise-cosim cache` names each component's
+/// folder as coming from inside the SSP (not "no longer there"). A second run finds them
+/// all again and gives the same CSV.
+#[test]
+fn an_ssps_components_are_read_in_place_not_copied_into_the_cache() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("cache");
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_rise-cosim"))
+            .args(args)
+            .env("COSIM_CACHE_DIR", &cache)
+            .current_dir(dir.path())
+            .output()
+            .expect("run rise-cosim")
+    };
+    let ssp = ssp();
+    let sim = |out: &str| {
+        let o = run(&["simulate", s(&ssp), "--stop-time", "0.5", "-q", "-o", out]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+    };
+    sim("first.csv");
+    fn archives_in(dir: &Path, found: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                archives_in(&p, found);
+            } else if p.extension().is_some_and(|x| x == "fmu" || x == "ssp") {
+                found.push(p);
+            }
+        }
+    }
+    let mut found = Vec::new();
+    archives_in(&cache, &mut found);
+    assert!(
+        found.is_empty(),
+        "archives copied into the cache: {found:?}"
+    );
+    let shown = stdout(&run(&["cache"]));
+    for component in ["PendulumPlant.fmu", "RiseController.fmu"] {
+        let from = format!("ClosedLoop.ssp/resources/{component} (extracted ");
+        assert!(shown.contains(&from), "{from} in:\n{shown}");
+    }
+    assert!(!shown.contains("no longer there"), "{shown}");
+    sim("second.csv");
+    assert_eq!(
+        std::fs::read(dir.path().join("first.csv")).unwrap(),
+        std::fs::read(dir.path().join("second.csv")).unwrap()
+    );
+}

@@ -382,3 +382,104 @@ fn only_this_platforms_binaries_are_extracted() {
     let selected = Fmu::open_with(&fmu, &options).unwrap();
     assert_ne!(all.path(), selected.unpacked_dir());
 }
+
+/// An archive holding archives, as an SSP holds its components: `SystemStructure.ssd`,
+/// `resources/Stored.fmu` stored without compression (as fmu-pack writes an SSP) and
+/// `resources/Deflated.fmu` compressed.
+fn archive_of_archives(fmu: &[u8]) -> Vec<u8> {
+    use std::io::Write;
+    let mut out = std::io::Cursor::new(Vec::new());
+    let mut zip = zip::ZipWriter::new(&mut out);
+    let with = |method| {
+        zip::write::SimpleFileOptions::default()
+            .compression_method(method)
+            .last_modified_time(zip::DateTime::default())
+    };
+    for (name, method) in [
+        ("SystemStructure.ssd", zip::CompressionMethod::Deflated),
+        ("resources/Stored.fmu", zip::CompressionMethod::Stored),
+        ("resources/Deflated.fmu", zip::CompressionMethod::Deflated),
+    ] {
+        zip.start_file(name, with(method)).unwrap();
+        let data: &[u8] = if name.ends_with(".ssd") {
+            b"<ssd/>"
+        } else {
+            fmu
+        };
+        zip.write_all(data).unwrap();
+    }
+    zip.finish().unwrap();
+    out.into_inner()
+}
+
+#[test]
+fn a_stored_archive_inside_another_is_read_in_place() {
+    let scratch = Scratch::new();
+    let options = options(&scratch);
+    let md = support::fake_model_description("2.0", "Fake", support::FAKE_GUID);
+    let files = support::fake_fmu_files(&md, Some(&support::fake_library(&[])));
+    let fmu_bytes = stored_zip(&files);
+    let outer = scratch.path().join("System.ssp");
+    fs::write(&outer, archive_of_archives(&fmu_bytes)).unwrap();
+    let alone = scratch.path().join("Alone.fmu");
+    fs::write(&alone, &fmu_bytes).unwrap();
+
+    // The stored component stays in the archive; the compressed one is written out.
+    let ssp =
+        archive::extract_selected(&outer, &options, archive::Selection::LeavingStoredFmus).unwrap();
+    let stored = Path::new("resources/Stored.fmu");
+    assert_eq!(ssp.left_in_archive(), [stored.to_path_buf()]);
+    assert!(ssp.path().join("SystemStructure.ssd").is_file());
+    assert!(ssp.path().join("resources/Deflated.fmu").is_file());
+    assert!(!ssp.path().join(stored).exists());
+    // Found again through the stat index, with the same entries left.
+    let again =
+        archive::extract_selected(&outer, &options, archive::Selection::LeavingStoredFmus).unwrap();
+    assert!(again.found_by_stat());
+    assert_eq!(again.left_in_archive(), ssp.left_in_archive());
+
+    // Read in place, it gives the folder the same archive gets from a file of its own.
+    let inside = archive::extract_entry(&outer, stored, &options, archive::Selection::All).unwrap();
+    assert!(!inside.found_by_stat());
+    assert_eq!(inside.archive(), outer.join(stored));
+    let own = archive::extract_with(&alone, &options).unwrap();
+    assert_eq!(inside.path(), own.path());
+    for (name, data) in &files {
+        assert_eq!(&fs::read(inside.path().join(name)).unwrap(), data, "{name}");
+    }
+    let second = archive::extract_entry(&outer, stored, &options, archive::Selection::All).unwrap();
+    assert!(second.found_by_stat(), "the unchanged entry was read again");
+    assert_eq!(second.path(), inside.path());
+
+    // A compressed entry cannot be read in place: refused, naming it.
+    let refused = archive::extract_entry(
+        &outer,
+        Path::new("resources/Deflated.fmu"),
+        &options,
+        archive::Selection::All,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        refused.contains("System.ssp/resources/Deflated.fmu") && refused.contains("compressed"),
+        "{refused}"
+    );
+
+    // Another archive under the same path (a new inode) is read anew.
+    let mut changed = files.clone();
+    changed
+        .iter_mut()
+        .find(|(n, _)| n == "resources/data.txt")
+        .unwrap()
+        .1 = b"other".to_vec();
+    let replacement = scratch.path().join("System.ssp.new");
+    fs::write(&replacement, archive_of_archives(&stored_zip(&changed))).unwrap();
+    fs::rename(&replacement, &outer).unwrap();
+    let third = archive::extract_entry(&outer, stored, &options, archive::Selection::All).unwrap();
+    assert!(!third.found_by_stat());
+    assert_ne!(third.path(), inside.path());
+    assert_eq!(
+        fs::read(third.path().join("resources/data.txt")).unwrap(),
+        b"other"
+    );
+}

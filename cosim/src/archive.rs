@@ -180,6 +180,8 @@ pub struct ExtractedArchive {
     archive: PathBuf,
     /// Found through the stat index, without reading the archive.
     by_stat: bool,
+    /// Entries left in the archive ([`Selection::LeavingStoredFmus`]), relative paths.
+    left: Vec<PathBuf>,
 }
 
 impl ExtractedArchive {
@@ -206,6 +208,12 @@ impl ExtractedArchive {
     /// the archive; see the module documentation.
     pub fn found_by_stat(&self) -> bool {
         self.by_stat
+    }
+
+    /// The entries not written out but left in the archive, to be read there
+    /// ([`Selection::LeavingStoredFmus`], [`extract_entry`]).
+    pub fn left_in_archive(&self) -> &[PathBuf] {
+        &self.left
     }
 }
 
@@ -245,6 +253,10 @@ pub enum Selection<'a> {
     /// Every entry except those below `binaries/<p>/` for a `<p>` not listed: an FMU's
     /// binaries for other platforms are never inflated ([`crate::fmu::platform_folders`]).
     Platforms(&'a [&'a str]),
+    /// Every entry except the `.fmu` archives stored without compression (an SSP's
+    /// components, as fmu-pack writes them): those are read in place by [`extract_entry`]
+    /// instead of being copied out first ([`ExtractedArchive::left_in_archive`]).
+    LeavingStoredFmus,
 }
 
 impl Selection<'_> {
@@ -267,6 +279,156 @@ impl Selection<'_> {
         match self {
             Selection::All => "all".to_owned(),
             Selection::Platforms(keep) => format!("binaries:{}", keep.join("/")),
+            Selection::LeavingStoredFmus => "leaving-stored-fmus".to_owned(),
+        }
+    }
+
+    /// Whether the validated entry `p` stays in the archive, to be read there.
+    fn leaves(&self, p: &Planned) -> bool {
+        *self == Selection::LeavingStoredFmus
+            && !p.is_dir
+            && !p.deflated
+            && p.relative
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("fmu"))
+    }
+}
+
+/// What an extraction reads: an archive file, or an archive stored (not compressed) as
+/// entry `entry` of the archive file `outer` (an FMU inside an SSP), read in place.
+#[derive(Debug, Clone, Copy)]
+enum Source<'a> {
+    File(&'a Path),
+    Entry { outer: &'a Path, entry: &'a Path },
+}
+
+impl Source<'_> {
+    /// The file whose stamp stands for the archive.
+    fn file(&self) -> &Path {
+        match self {
+            Source::File(p) | Source::Entry { outer: p, .. } => p,
+        }
+    }
+
+    /// How messages name the archive: its path, or `outer/entry`.
+    fn label(&self) -> PathBuf {
+        match self {
+            Source::File(p) => p.to_path_buf(),
+            Source::Entry { outer, entry } => outer.join(entry),
+        }
+    }
+
+    /// Its part of the stat index's key, beside the file's device and inode.
+    fn entry(&self) -> Option<&Path> {
+        match self {
+            Source::File(_) => None,
+            Source::Entry { entry, .. } => Some(entry),
+        }
+    }
+
+    /// The archive's bytes, as a reader of its own (offsets from its first byte).
+    fn open(&self) -> Result<Window, Error> {
+        let io = |source| Error::Io {
+            action: "open",
+            path: self.label(),
+            source,
+        };
+        match self {
+            Source::File(p) => {
+                let file = File::open(p).map_err(io)?;
+                let len = file.metadata().map_err(io)?.len();
+                Ok(Window::new(file, 0, len))
+            }
+            Source::Entry { outer, entry } => {
+                let file = File::open(outer).map_err(|source| Error::Io {
+                    action: "open",
+                    path: outer.to_path_buf(),
+                    source,
+                })?;
+                let not_in_place = |reason: String| Error::NotAZip {
+                    archive: self.label(),
+                    reason,
+                };
+                let name = entry
+                    .to_str()
+                    .ok_or_else(|| not_in_place("a name that is not UTF-8".to_owned()))?;
+                let mut zip = ZipArchive::new(io::BufReader::new(&file))
+                    .map_err(|e| not_in_place(e.to_string()))?;
+                let index = zip
+                    .index_for_name(name)
+                    .ok_or_else(|| not_in_place(format!("it has no entry {name}")))?;
+                let stored = zip
+                    .by_index_raw(index)
+                    .map_err(|e| not_in_place(e.to_string()))?;
+                if stored.compression() != zip::CompressionMethod::Stored {
+                    return Err(not_in_place(
+                        "it is compressed inside its archive, so it cannot be read in place"
+                            .to_owned(),
+                    ));
+                }
+                let (start, len) = (stored.data_start(), stored.compressed_size());
+                drop(stored);
+                drop(zip);
+                Ok(Window::new(file, start, len))
+            }
+        }
+    }
+}
+
+/// `len` bytes of `file` from `start`, read with `pread` as a file of their own.
+#[derive(Debug)]
+struct Window {
+    file: File,
+    start: u64,
+    len: u64,
+    pos: u64,
+}
+
+impl Window {
+    fn new(file: File, start: u64, len: u64) -> Window {
+        Window {
+            file,
+            start,
+            len,
+            pos: 0,
+        }
+    }
+
+    fn metadata(&self) -> io::Result<fs::Metadata> {
+        self.file.metadata()
+    }
+}
+
+impl Read for Window {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        use std::os::unix::fs::FileExt;
+        let left = self.len.saturating_sub(self.pos);
+        let n = buf.len().min(usize::try_from(left).unwrap_or(usize::MAX));
+        if n == 0 {
+            return Ok(0);
+        }
+        let got = self.file.read_at(&mut buf[..n], self.start + self.pos)?;
+        self.pos += got as u64;
+        Ok(got)
+    }
+}
+
+impl io::Seek for Window {
+    fn seek(&mut self, to: io::SeekFrom) -> io::Result<u64> {
+        let target = match to {
+            io::SeekFrom::Start(n) => Some(n),
+            io::SeekFrom::End(d) => self.len.checked_add_signed(d),
+            io::SeekFrom::Current(d) => self.pos.checked_add_signed(d),
+        };
+        match target {
+            Some(n) => {
+                self.pos = n;
+                Ok(n)
+            }
+            None => Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "seek before the start of the archive",
+            )),
         }
     }
 }
@@ -277,6 +439,29 @@ pub fn extract_selected(
     options: &ExtractOptions,
     selection: Selection<'_>,
 ) -> Result<ExtractedArchive, Error> {
+    extract_source(Source::File(archive), options, selection)
+}
+
+/// As [`extract_selected`] for the archive stored without compression as entry `entry` (a
+/// relative path, as [`ExtractedArchive::left_in_archive`] gives it) of the archive file
+/// `outer`: read in place, never copied out. Messages name it `outer/entry`; the stat index
+/// keys it by `outer`'s stamp and the entry's name, and its cache folder is the one the
+/// same archive extracted from a file of its own has.
+pub fn extract_entry(
+    outer: &Path,
+    entry: &Path,
+    options: &ExtractOptions,
+    selection: Selection<'_>,
+) -> Result<ExtractedArchive, Error> {
+    extract_source(Source::Entry { outer, entry }, options, selection)
+}
+
+fn extract_source(
+    source: Source<'_>,
+    options: &ExtractOptions,
+    selection: Selection<'_>,
+) -> Result<ExtractedArchive, Error> {
+    let archive = source.label();
     // With a cache, first the stat index: an archive whose (device, inode, size, mtime,
     // ctime) match what was recorded when it was last extracted is not read at all.
     let cache = options.cache.as_deref().filter(|c| usable_cache(c));
@@ -284,37 +469,33 @@ pub fn extract_selected(
         sweep_cache_once(cache);
     }
     if let Some(cache) = cache
-        && let Some(folder) = index::lookup(cache, archive, options, selection)
+        && let Some((folder, left)) = index::lookup(cache, source, options, selection)
     {
         return Ok(ExtractedArchive {
             dir: Folder::Cached(folder),
-            archive: archive.to_path_buf(),
+            archive,
             by_stat: true,
+            left,
         });
     }
-    let file = File::open(archive).map_err(|source| Error::Io {
-        action: "open",
-        path: archive.to_path_buf(),
-        source,
-    })?;
+    let mut file = source.open()?;
     let stamp_before = file.metadata().ok().map(|m| index::Stamp::of(&m));
     // The zip reader parses the whole central directory into memory first (10^6 entries:
     // 592 MB), so the declared count is read from the end record and refused before that.
-    let mut file = file;
     let declared = declared_entries(&mut file).map_err(|e| match e {
         Declared::Io(source) => Error::Io {
             action: "read",
-            path: archive.to_path_buf(),
+            path: archive.clone(),
             source,
         },
         Declared::Invalid(reason) => Error::NotAZip {
-            archive: archive.to_path_buf(),
+            archive: archive.clone(),
             reason: reason.to_owned(),
         },
     })?;
     if declared > options.max_entries as u64 {
         return Err(Error::TooManyEntries {
-            archive: archive.to_path_buf(),
+            archive,
             count: usize::try_from(declared).unwrap_or(usize::MAX),
             limit: options.max_entries,
         });
@@ -322,11 +503,11 @@ pub fn extract_selected(
     let mut zip = ZipArchive::new(io::BufReader::new(file)).map_err(|e| match e {
         ZipError::Io(source) if source.kind() != io::ErrorKind::UnexpectedEof => Error::Io {
             action: "read",
-            path: archive.to_path_buf(),
+            path: archive.clone(),
             source,
         },
         other => Error::NotAZip {
-            archive: archive.to_path_buf(),
+            archive: archive.clone(),
             reason: other.to_string(),
         },
     })?;
@@ -335,17 +516,18 @@ pub fn extract_selected(
     // replaces the first; different tools would then disagree on the archive's content.
     // Walk the central directory ourselves to see every name.
     let directory_start = zip.central_directory_start();
-    let listing = File::open(archive).and_then(|mut f| {
+    let listing = source.open().map_err(|_| ()).and_then(|mut f| {
         central_directory_names(
             &mut f,
             directory_start,
             options.max_entries.saturating_add(1),
         )
+        .map_err(|_| ())
     });
     if let Ok(names) = listing {
         if names.len() > options.max_entries {
             return Err(Error::TooManyEntries {
-                archive: archive.to_path_buf(),
+                archive,
                 count: names.len().max(zip.len()),
                 limit: options.max_entries,
             });
@@ -353,32 +535,43 @@ pub fn extract_selected(
         let mut seen = HashSet::new();
         if let Some(name) = names.into_iter().find(|n| !seen.insert(n.clone())) {
             return Err(Error::UnsafeEntry {
-                archive: archive.to_path_buf(),
+                archive,
                 entry: name,
                 problem: EntryProblem::Duplicate,
             });
         }
     }
 
-    let mut plan = plan_entries(&mut zip, archive, options)?;
+    let mut plan = plan_entries(&mut zip, &archive, options)?;
     plan.retain(|p| selection.keeps(&p.relative));
+    let left: Vec<PathBuf> = plan
+        .iter()
+        .filter(|p| selection.leaves(p))
+        .map(|p| p.relative.clone())
+        .collect();
+    plan.retain(|p| !selection.leaves(p));
 
     if let Some(cache) = cache {
         let key = content_key(&plan, selection);
         let folder = cache.join(&key);
         // Records the archive's stamp for the next open, unless it changed while read.
         let remember = |folder: &Path| {
-            let after = fs::metadata(archive).ok().map(|m| index::Stamp::of(&m));
+            let after = fs::metadata(source.file())
+                .ok()
+                .map(|m| index::Stamp::of(&m));
             if let Some(stamp) = stamp_before.filter(|s| Some(*s) == after) {
-                index::store(cache, stamp, options, selection, folder, &plan);
+                index::store(
+                    cache, stamp, source, options, selection, folder, &plan, &left,
+                );
             }
         };
         if verified(&folder, &plan) {
             remember(&folder);
             return Ok(ExtractedArchive {
                 dir: Folder::Cached(folder),
-                archive: archive.to_path_buf(),
+                archive,
                 by_stat: false,
+                left,
             });
         }
         if folder.exists() {
@@ -391,14 +584,14 @@ pub fn extract_selected(
         let staging = private_folder(cache)?;
         write_entries(
             &mut zip,
-            archive,
+            &archive,
             staging.path(),
             &plan,
             options.max_total_size,
         )?;
         let staged = staging.keep();
         match fs::rename(&staged, &folder) {
-            Ok(()) => source::record_cache_source(&folder, archive),
+            Ok(()) => source::record_cache_source(&folder, &archive),
             // Another process published the same content first: use theirs.
             Err(_) if verified(&folder, &plan) => {
                 let _ = fs::remove_dir_all(&staged);
@@ -415,8 +608,9 @@ pub fn extract_selected(
         remember(&folder);
         return Ok(ExtractedArchive {
             dir: Folder::Cached(folder),
-            archive: archive.to_path_buf(),
+            archive,
             by_stat: false,
+            left,
         });
     }
 
@@ -451,13 +645,14 @@ pub fn extract_selected(
     crate::os::register_temporary(dir.path().to_path_buf());
     let extracted = ExtractedArchive {
         dir: Folder::Temporary(dir),
-        archive: archive.to_path_buf(),
+        archive: archive.clone(),
         by_stat: false,
+        left,
     };
     // On error `extracted` drops here and takes the partial extraction with it.
     write_entries(
         &mut zip,
-        archive,
+        &archive,
         extracted.path(),
         &plan,
         options.max_total_size,
@@ -660,7 +855,7 @@ mod index {
     use std::os::unix::fs::MetadataExt;
     use std::path::{Path, PathBuf};
 
-    use super::{ExtractOptions, Planned, Selection};
+    use super::{ExtractOptions, Planned, Selection, Source};
 
     /// A file's identity and last change, as `stat(2)` gives them.
     #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -727,6 +922,7 @@ mod index {
         cache: &Path,
         dev: u64,
         ino: u64,
+        entry: Option<&Path>,
         o: &ExtractOptions,
         s: Selection<'_>,
     ) -> PathBuf {
@@ -739,6 +935,11 @@ mod index {
             o.max_entries,
             s.tag()
         ));
+        if let Some(entry) = entry {
+            // An archive inside the file: its name inside it too.
+            h.update(b"\0entry\0");
+            h.update(hex(entry).as_bytes());
+        }
         let name: String = h.finalize()[..16]
             .iter()
             .map(|b| format!("{b:02x}"))
@@ -768,17 +969,18 @@ mod index {
         Some(PathBuf::from(std::ffi::OsString::from_vec(bytes)))
     }
 
-    /// The cached folder of `archive` if the index has it with the archive's present stamp
-    /// and every file of the folder has its recorded stamp.
+    /// The cached folder of `source` (and the entries it left in the archive) if the index
+    /// has it with the archive's present stamp and every file of the folder has its
+    /// recorded stamp.
     pub(super) fn lookup(
         cache: &Path,
-        archive: &Path,
+        source: Source<'_>,
         options: &ExtractOptions,
         selection: Selection<'_>,
-    ) -> Option<PathBuf> {
-        let now = Stamp::of(&fs::metadata(archive).ok()?);
-        let text =
-            fs::read_to_string(entry_path(cache, now.dev, now.ino, options, selection)).ok()?;
+    ) -> Option<(PathBuf, Vec<PathBuf>)> {
+        let now = Stamp::of(&fs::metadata(source.file()).ok()?);
+        let index = entry_path(cache, now.dev, now.ino, source.entry(), options, selection);
+        let text = fs::read_to_string(index).ok()?;
         let mut lines = text.lines();
         if lines.next()? != MAGIC {
             return None;
@@ -796,6 +998,7 @@ mod index {
             return None;
         }
         let mut complete = false;
+        let mut left = Vec::new();
         for line in lines {
             if line == "end" {
                 complete = true;
@@ -811,6 +1014,11 @@ mod index {
             {
                 return None;
             }
+            if kind == "l" {
+                // Left in the archive, whose stamp is checked above.
+                left.push(relative);
+                continue;
+            }
             let meta = fs::symlink_metadata(folder.join(&relative)).ok()?;
             match kind {
                 "d" if meta.is_dir() => {}
@@ -823,19 +1031,22 @@ mod index {
                 _ => return None,
             }
         }
-        complete.then_some(folder)
+        complete.then_some((folder, left))
     }
 
     /// Records that the archive of stamp `archive` is extracted, as `plan`, in `folder`
     /// (just verified or published). Best effort: without an entry the next open takes the
     /// full path.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn store(
         cache: &Path,
         archive: Stamp,
+        source: Source<'_>,
         options: &ExtractOptions,
         selection: Selection<'_>,
         folder: &Path,
         plan: &[Planned],
+        left: &[PathBuf],
     ) {
         if archive.racy() {
             return;
@@ -858,6 +1069,9 @@ mod index {
             }
             text.push_str(&format!("f {} {}\n", hex(&p.relative), stamp.line()));
         }
+        for relative in left {
+            text.push_str(&format!("l {}\n", hex(relative)));
+        }
         text.push_str("end\n");
         let dir = cache.join("index");
         if fs::create_dir_all(&dir).is_err() {
@@ -874,6 +1088,7 @@ mod index {
                 cache,
                 archive.dev,
                 archive.ino,
+                source.entry(),
                 options,
                 selection,
             ));
@@ -974,7 +1189,11 @@ fn zip64_entries<R: Read + io::Seek>(file: &mut R, locator_position: u64) -> Res
 
 /// The raw names of the central directory headers starting at `start`, at most `limit`
 /// of them. Stops at the first record that is not a central directory header.
-fn central_directory_names(file: &mut File, start: u64, limit: usize) -> io::Result<Vec<String>> {
+fn central_directory_names<R: Read + io::Seek>(
+    file: &mut R,
+    start: u64,
+    limit: usize,
+) -> io::Result<Vec<String>> {
     use std::io::{Seek, SeekFrom};
     let mut reader = io::BufReader::new(file);
     reader.seek(SeekFrom::Start(start))?;

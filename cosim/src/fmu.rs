@@ -266,6 +266,18 @@ impl Fmu {
         Self::load(path, root, Some(guard))
     }
 
+    /// Opens the `.fmu` archive stored (not compressed) as entry `entry` of the archive
+    /// `outer` (a component of an SSP: [`archive::Selection::LeavingStoredFmus`]), read in
+    /// place, with the default extraction limits; messages name it `outer/entry`.
+    pub fn open_entry(outer: &Path, entry: &Path) -> Result<Fmu, Error> {
+        let selection = archive::Selection::Platforms(platform_folders());
+        let extracted =
+            archive::extract_entry(outer, entry, &ExtractOptions::default(), selection)?;
+        let root = extracted.path().to_path_buf();
+        let guard: Arc<dyn std::any::Any + Send + Sync> = Arc::new(extracted);
+        Self::load(&outer.join(entry), root, Some(guard))
+    }
+
     /// Opens an FMU that is already unpacked in `dir` (nothing is copied or removed).
     pub fn from_unpacked_dir(dir: impl AsRef<Path>) -> Result<Fmu, Error> {
         let dir = dir.as_ref();

@@ -159,30 +159,57 @@ fn structural_value(p: &ssp::Parameter) -> Result<u64, Error> {
     }
 }
 
-/// [`Fmu::open`] of every path, several at a time (up to the CPUs available, one thread
-/// each, started beside this one: [`crate::os::spawn_beside`]): a system's archives are
-/// extracted and loaded side by side. The outcomes are in the order of `paths`.
-fn open_all(paths: &[&Path]) -> Vec<Result<Fmu, Error>> {
+/// The components of an SSP left in it by its extraction, to be read there
+/// ([`archive::Selection::LeavingStoredFmus`]).
+#[derive(Debug, Clone, Copy)]
+struct InPlace<'a> {
+    archive: &'a Path,
+    /// Relative paths inside `archive`.
+    entries: &'a [PathBuf],
+}
+
+/// How a component's FMU is opened: an archive file ([`Fmu::open`]), or an archive stored
+/// in the SSP, read in place ([`Fmu::open_entry`]).
+#[derive(Debug, Clone)]
+enum Open {
+    File(PathBuf),
+    Entry { outer: PathBuf, entry: PathBuf },
+}
+
+impl Open {
+    fn open(&self) -> Result<Fmu, Error> {
+        match self {
+            Open::File(path) => Fmu::open(path),
+            Open::Entry { outer, entry } => Fmu::open_entry(outer, entry),
+        }
+    }
+}
+
+/// [`Open::open`] of every archive, several at a time (up to the CPUs available, one
+/// thread each, started beside this one: [`crate::os::spawn_beside`]): a system's archives
+/// are extracted and loaded side by side. The outcomes are in the order of `opens`.
+fn open_all(opens: Vec<Open>) -> Vec<Result<Fmu, Error>> {
     use std::sync::Arc;
     use std::sync::atomic::{AtomicUsize, Ordering};
     let threads = std::thread::available_parallelism()
         .map_or(1, usize::from)
-        .min(paths.len());
+        .min(opens.len());
     if threads <= 1 {
-        return paths.iter().map(Fmu::open).collect();
+        return opens.iter().map(Open::open).collect();
     }
-    let owned: Arc<Vec<PathBuf>> = Arc::new(paths.iter().map(|p| p.to_path_buf()).collect());
+    let n = opens.len();
+    let opens = Arc::new(opens);
     let next = Arc::new(AtomicUsize::new(0));
     let work = {
-        let (owned, next) = (Arc::clone(&owned), Arc::clone(&next));
+        let (opens, next) = (Arc::clone(&opens), Arc::clone(&next));
         move || {
             let mut done = Vec::new();
             loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(path) = owned.get(i) else {
+                let Some(open) = opens.get(i) else {
                     return done;
                 };
-                done.push((i, Fmu::open(path)));
+                done.push((i, open.open()));
             }
         }
     };
@@ -195,7 +222,7 @@ fn open_all(paths: &[&Path]) -> Vec<Result<Fmu, Error>> {
             .ok()
         })
         .collect();
-    let mut outcomes: Vec<Option<Result<Fmu, Error>>> = paths.iter().map(|_| None).collect();
+    let mut outcomes: Vec<Option<Result<Fmu, Error>>> = (0..n).map(|_| None).collect();
     let mut take = |done: Vec<(usize, Result<Fmu, Error>)>| {
         for (i, outcome) in done {
             outcomes[i] = Some(outcome);
@@ -300,7 +327,13 @@ impl System {
     }
 
     fn ssp_with(path: &Path, structural: &[StructuralValue]) -> Result<System, Error> {
-        let extracted = archive::extract(path)?;
+        // The components' archives, stored in the SSP as fmu-pack writes them, are read
+        // there: not copied out before their own extraction.
+        let extracted = archive::extract_selected(
+            path,
+            &archive::ExtractOptions::default(),
+            archive::Selection::LeavingStoredFmus,
+        )?;
         let root = extracted.path().to_path_buf();
         let ssd = root.join("SystemStructure.ssd");
         let label = path.join("SystemStructure.ssd");
@@ -312,7 +345,11 @@ impl System {
             ));
         }
         let description = ssp::read_ssd(&ssd, &label)?;
-        let mut system = Self::build(description, &root, Some(path), structural)?;
+        let in_place = InPlace {
+            archive: path,
+            entries: extracted.left_in_archive(),
+        };
+        let mut system = Self::build(description, &root, Some(in_place), structural)?;
         system.file = path.to_path_buf();
         system._extracted = Some(extracted);
         Ok(system)
@@ -454,16 +491,17 @@ impl System {
     fn build(
         d: SystemDescription,
         base: &Path,
-        archive: Option<&Path>,
+        in_place: Option<InPlace<'_>>,
         structural: &[StructuralValue],
     ) -> Result<System, Error> {
+        let archive = in_place.map(|p| p.archive);
         let file = d.file.clone();
         // Each component's checks, in order; the archives of those that pass are then
         // opened at the same time (extraction, the modelDescription, the binary), and the
         // outcomes taken in order again: the first error is the one a sequential open
         // would have met.
         let mut names: std::collections::HashSet<&str> = std::collections::HashSet::new();
-        let mut checked: Vec<Result<(PathBuf, PathBuf), Error>> = Vec::new();
+        let mut checked: Vec<Result<(Open, PathBuf), Error>> = Vec::new();
         for c in &d.components {
             let what = format!("component `{}`", c.name);
             let check = if c.name.is_empty() {
@@ -481,8 +519,20 @@ impl System {
             } else {
                 Self::resolve_source(&c.source, base, archive, &file, c.line, &what).and_then(
                     |(path, label)| {
-                        if path.is_file() {
-                            Ok((path, label))
+                        let left = in_place.and_then(|p| {
+                            let relative = path.strip_prefix(base).ok()?;
+                            p.entries
+                                .iter()
+                                .any(|e| e == relative)
+                                .then(|| Open::Entry {
+                                    outer: p.archive.to_path_buf(),
+                                    entry: relative.to_path_buf(),
+                                })
+                        });
+                        if let Some(open) = left {
+                            Ok((open, label))
+                        } else if path.is_file() {
+                            Ok((Open::File(path), label))
                         } else {
                             Err(system_error(
                                 &file,
@@ -500,11 +550,11 @@ impl System {
                 break;
             }
         }
-        let paths: Vec<&Path> = checked
+        let opens: Vec<Open> = checked
             .iter()
-            .filter_map(|c| c.as_ref().ok().map(|(path, _)| path.as_path()))
+            .filter_map(|c| c.as_ref().ok().map(|(open, _)| open.clone()))
             .collect();
-        let mut opened = open_all(&paths).into_iter();
+        let mut opened = open_all(opens).into_iter();
         let mut components: Vec<Component> = Vec::new();
         for (c, check) in d.components.iter().zip(checked) {
             let (_, label) = check?;

@@ -26,6 +26,16 @@ pub struct CacheSource {
     pub extracted: Option<u64>,
 }
 
+/// For a path that does not exist but goes through a file (an archive entry's path
+/// `outer.ssp/resources/X.fmu`): that file and the rest of the path.
+pub fn split_at_file(path: &Path) -> Option<(&Path, &Path)> {
+    if path.exists() {
+        return None;
+    }
+    let outer = path.ancestors().skip(1).find(|a| a.is_file())?;
+    Some((outer, path.strip_prefix(outer).ok()?))
+}
+
 /// The metadata file of cache folder `folder`: `<folder>.source`, beside it.
 pub fn source_file(folder: &Path) -> PathBuf {
     let mut name = folder.file_name().unwrap_or_default().to_os_string();
@@ -39,8 +49,15 @@ fn seconds(t: SystemTime) -> Option<u64> {
 
 /// Records that `folder` was extracted from `archive` (best effort: an error is ignored, the
 /// origin then shows as unknown). A path with a line break is not recorded.
+/// An archive read in place inside another (`outer.ssp/resources/X.fmu`) is recorded as
+/// that path, with the outer archive's part made absolute, and without size or time.
 pub fn record_cache_source(folder: &Path, archive: &Path) {
-    let absolute = fs::canonicalize(archive).unwrap_or_else(|_| archive.to_path_buf());
+    let absolute = fs::canonicalize(archive)
+        .or_else(|e| {
+            let (outer, inner) = split_at_file(archive).ok_or(e)?;
+            fs::canonicalize(outer).map(|o| o.join(inner))
+        })
+        .unwrap_or_else(|_| archive.to_path_buf());
     let Some(path) = absolute.to_str().filter(|p| !p.contains(['\n', '\r'])) else {
         return;
     };
