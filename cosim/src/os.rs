@@ -507,6 +507,52 @@ pub(crate) fn process_alive(pid: u32) -> Option<bool> {
     Some(std::path::Path::new("/proc").join(pid.to_string()).exists())
 }
 
+/// The CPU the calling thread is running on, where the system tells (Linux).
+pub(crate) fn current_cpu() -> Option<usize> {
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: no arguments; returns -1 on failure.
+        let cpu = unsafe { libc::sched_getcpu() };
+        usize::try_from(cpu).ok()
+    }
+    #[cfg(not(target_os = "linux"))]
+    None
+}
+
+/// Moves the calling thread to another CPU than `cpu` when it may run on one, and leaves
+/// it free to run anywhere it could before: the first call returns once the thread runs
+/// elsewhere, the second only widens its set again ([`spawn_beside`] for why).
+pub(crate) fn move_off_cpu(cpu: usize) {
+    #[cfg(target_os = "linux")]
+    {
+        let size = std::mem::size_of::<libc::cpu_set_t>();
+        // SAFETY: an all-zero cpu_set_t is the empty set.
+        let mut allowed: libc::cpu_set_t = unsafe { std::mem::zeroed() };
+        // SAFETY: `allowed` is a valid out-parameter of `size` bytes; 0 is this thread.
+        if unsafe { libc::sched_getaffinity(0, size, &mut allowed) } != 0
+            || cpu >= libc::CPU_SETSIZE as usize
+        {
+            return;
+        }
+        // SAFETY: `cpu` is below CPU_SETSIZE; `allowed` is a valid set.
+        let usable = unsafe { libc::CPU_ISSET(cpu, &allowed) && libc::CPU_COUNT(&allowed) >= 2 };
+        if !usable {
+            return;
+        }
+        let mut elsewhere = allowed;
+        // SAFETY: `cpu` is below CPU_SETSIZE; `elsewhere` is a valid set.
+        unsafe { libc::CPU_CLR(cpu, &mut elsewhere) };
+        // SAFETY: valid sets of `size` bytes for this thread.
+        unsafe {
+            if libc::sched_setaffinity(0, size, &elsewhere) == 0 {
+                libc::sched_setaffinity(0, size, &allowed);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = cpu;
+}
+
 /// Spawns `f` on a new thread made by `builder`, started on another CPU than the caller's
 /// when it may run on one, and free to run anywhere the caller may once started (nothing
 /// stays pinned). The scheduler of some hosts (a 2-CPU virtual machine, measured in

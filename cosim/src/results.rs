@@ -614,6 +614,8 @@ struct Shared {
     last_time: AtomicU64,
     /// The file ends in an incomplete row that could not be truncated away.
     torn: AtomicBool,
+    /// The CPU the master side ran on at its last hand-over (`usize::MAX`: unknown).
+    master_cpu: AtomicUsize,
 }
 
 impl Shared {
@@ -862,6 +864,7 @@ impl CsvWriter {
             rows: AtomicU64::new(0),
             last_time: AtomicU64::new(0),
             torn: AtomicBool::new(false),
+            master_cpu: AtomicUsize::new(usize::MAX),
         });
         let mut out = FileOut {
             file,
@@ -926,6 +929,14 @@ impl CsvWriter {
                         break;
                     };
                     drop(q);
+                    // Woken on the master's CPU (the scheduler keeps a woken thread where
+                    // it last ran, or puts it with its waker: the master moved, or this
+                    // thread did), this thread would run in the master's place at every
+                    // chunk: it moves to another CPU once, and is woken there from then on.
+                    let master = shared.master_cpu.load(Ordering::Relaxed);
+                    if os::current_cpu() == Some(master) {
+                        os::move_off_cpu(master);
+                    }
                     fmt.write_chunk(&mut out, &chunk, rows)?;
                     chunk.text.lock().unwrap_or_else(|p| p.into_inner()).clear();
                     let mut q = shared.queue();
@@ -994,6 +1005,9 @@ impl CsvWriter {
                 "the writer of {} stopped",
                 self.path.display()
             )));
+        }
+        if let Some(cpu) = os::current_cpu() {
+            self.shared.master_cpu.store(cpu, Ordering::Relaxed);
         }
         let next = q.free.pop();
         let next = next.unwrap_or_else(|| ChunkBuf::new(self.width));
