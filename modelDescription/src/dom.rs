@@ -75,6 +75,18 @@ impl Lines {
     fn line(&self, offset: usize) -> usize {
         self.starts.partition_point(|&s| s <= offset).max(1)
     }
+
+    /// [`Lines::line`] for offsets that mostly grow (a parse front to back): walks on from
+    /// the last answer, `at` (a line index), and searches only when it must go back.
+    fn line_from(&self, at: &mut usize, offset: usize) -> usize {
+        if self.starts.get(*at).is_none_or(|&s| s > offset) {
+            *at = self.line(offset).saturating_sub(1);
+        }
+        while self.starts.get(*at + 1).is_some_and(|&s| s <= offset) {
+            *at += 1;
+        }
+        *at + 1
+    }
 }
 
 /// Byte offset of `part` inside `whole`, if `part` is a sub-slice of it. quick-xml's `&str`
@@ -113,9 +125,10 @@ pub fn parse_with(
         config.expand_empty_elements = false;
         config.trim_text(false);
     }
-    // Open elements with their raw qualified names, for matching end tags.
-    let mut stack: Vec<(Vec<u8>, Element)> = Vec::new();
+    // Open elements with their raw qualified names (slices of `xml`), for matching end tags.
+    let mut stack: Vec<(&[u8], Element)> = Vec::new();
     let mut root: Option<Element> = None;
+    let mut cursor = 0;
 
     loop {
         let pos = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
@@ -126,7 +139,7 @@ pub fn parse_with(
                 return Err(Error::at(lines.line(at), format!("malformed XML: {e}")));
             }
         };
-        let line = lines.line(pos);
+        let line = lines.line_from(&mut cursor, pos);
         match event {
             Event::Start(start) => {
                 if stack.is_empty() && root.is_some() {
@@ -138,23 +151,27 @@ pub fn parse_with(
                         format!("elements nest deeper than {MAX_DEPTH} levels"),
                     ));
                 }
-                let element = element(xml, &lines, &reader, &start, line)?;
-                stack.push((start.name().as_ref().to_vec(), element));
+                let element = element(xml, &lines, &mut cursor, &reader, &start, line)?;
+                // quick-xml's `&str` reader lends slices of the input: the name is one.
+                let qname = offset_in(xml, start.name().as_ref()).map_or(&[][..], |o| {
+                    &xml.as_bytes()[o..o + start.name().as_ref().len()]
+                });
+                stack.push((qname, element));
             }
             Event::Empty(start) => {
                 if stack.is_empty() && root.is_some() {
                     return Err(Error::at(line, "more than one root element"));
                 }
-                let element = element(xml, &lines, &reader, &start, line)?;
+                let element = element(xml, &lines, &mut cursor, &reader, &start, line)?;
                 attach(&mut stack, &mut root, element, streamed, &mut take)?;
             }
             Event::End(end) => {
-                let close = String::from_utf8_lossy(end.name().as_ref()).into_owned();
+                let close = || String::from_utf8_lossy(end.name().as_ref()).into_owned();
                 match stack.pop() {
                     None => {
                         return Err(Error::at(
                             line,
-                            format!("end tag </{close}> without a matching start tag"),
+                            format!("end tag </{}> without a matching start tag", close()),
                         ));
                     }
                     Some((qname, element)) if qname == end.name().as_ref() => {
@@ -163,15 +180,13 @@ pub fn parse_with(
                     Some((qname, element)) => {
                         // If the end tag closes an ancestor, this element was left open;
                         // otherwise the end tag itself is the stray one.
-                        if !stack
-                            .iter()
-                            .any(|(q, _)| q.as_slice() == end.name().as_ref())
-                        {
+                        let close = close();
+                        if !stack.iter().any(|(q, _)| *q == end.name().as_ref()) {
                             return Err(Error::at(
                                 line,
                                 format!(
                                     "end tag </{close}> does not match the open element <{}> (line {})",
-                                    String::from_utf8_lossy(&qname),
+                                    String::from_utf8_lossy(qname),
                                     element.line
                                 ),
                             ));
@@ -180,7 +195,7 @@ pub fn parse_with(
                             element.line,
                             format!(
                                 "element <{}> is not closed: found </{close}> on line {line} instead",
-                                String::from_utf8_lossy(&qname)
+                                String::from_utf8_lossy(qname)
                             ),
                         ));
                     }
@@ -228,7 +243,7 @@ pub fn parse_with(
 /// Puts a complete element into its parent, or hands it to `take` if its ancestors are one
 /// of the `streamed` paths.
 fn attach(
-    stack: &mut [(Vec<u8>, Element)],
+    stack: &mut [(&[u8], Element)],
     root: &mut Option<Element>,
     element: Element,
     streamed: &[&[&str]],
@@ -254,13 +269,15 @@ fn attach(
 fn element(
     xml: &str,
     lines: &Lines,
+    cursor: &mut usize,
     reader: &Reader<&[u8]>,
     start: &BytesStart<'_>,
     line: usize,
 ) -> Result<Element, Error> {
     let name = String::from_utf8_lossy(start.local_name().as_ref()).into_owned();
     let tag_offset = offset_in(xml, start);
-    let mut attrs = Vec::new();
+    // Most elements of a modelDescription or SSD have a few attributes: one allocation.
+    let mut attrs = Vec::with_capacity(8);
     for attr in start.attributes() {
         let attr = match attr {
             Ok(a) => a,
@@ -280,7 +297,7 @@ fn element(
             }
         };
         let key = attr.key;
-        let attr_line = offset_in(xml, key.as_ref()).map_or(line, |o| lines.line(o));
+        let attr_line = offset_in(xml, key.as_ref()).map_or(line, |o| lines.line_from(cursor, o));
         // Namespace declarations and namespaced attributes (xsi:noNamespaceSchemaLocation, ...)
         // carry nothing FMI defines.
         if key.as_ref() == b"xmlns" || key.prefix().is_some() {
