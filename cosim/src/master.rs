@@ -732,7 +732,13 @@ impl Master {
     }
 
     /// Sets the input file's values at `t` (fmpy's `Input.apply`): one call per column.
+    #[inline]
     fn apply_inputs(&mut self, t: f64, after_event: bool) -> Result<(), FmiError> {
+        // Tested before the clone: an Arc's clone and drop are two locked instructions,
+        // at every step of a run without an input file.
+        if self.input.is_none() {
+            return Ok(());
+        }
         let Some(input) = self.input.clone() else {
             return Ok(());
         };
