@@ -576,8 +576,11 @@ impl Master {
         self.initialize(experiment, bindings)?;
         self.record(experiment.start_time(), true, sink, rows)?;
         let n = experiment.steps();
+        let mut t_next = experiment.time(0);
         for k in 0..n {
-            let (t, t_next) = (experiment.time(k), experiment.time(k + 1));
+            // The same values as `experiment.time(k)` and `experiment.time(k + 1)`.
+            let t = t_next;
+            t_next = experiment.time(k + 1);
             if self
                 .stop
                 .as_ref()

@@ -353,6 +353,7 @@ impl RecordGroup {
     ///
     /// `after_exchange`: an exchange ([`Transfer::get`] of every transfer) has just run, so
     /// that a group [`share_transfers`] found in the transfers' buffers is copied from them.
+    #[inline]
     pub fn read(
         &mut self,
         instances: &mut [Slave],
@@ -361,15 +362,28 @@ impl RecordGroup {
         row: &mut [f64],
         strings: &mut [String],
     ) -> Result<(), FmiError> {
-        if let (true, Some(shared)) = (after_exchange, &self.shared) {
+        if after_exchange && self.shared.is_some() {
+            self.read_shared(transfers, row);
+            return Ok(());
+        }
+        self.read_own(instances, row, strings)
+    }
+
+    /// [`RecordGroup::read`] from the transfers' buffers (`shared` is `Some`).
+    #[inline]
+    fn read_shared(&self, transfers: &[Transfer], row: &mut [f64]) {
+        if let Some(shared) = &self.shared {
             // One run of one transfer's buffer into one run of the row (the usual case:
             // an array output, recorded whole): a single copy.
             if let (Some(start), Some((i, k))) = (self.direct, self.shared_run)
                 && let Buffer::Real(v) = &transfers[i].buffer
             {
+                // A few values: a loop, not a call of memcpy.
                 let n = shared.len();
-                row[start..start + n].copy_from_slice(&v[k..k + n]);
-                return Ok(());
+                for (x, &y) in row[start..start + n].iter_mut().zip(&v[k..k + n]) {
+                    *x = y;
+                }
+                return;
             }
             if let (Some(start), Some((i, ks))) = (self.direct, &self.shared_one)
                 && let Buffer::Real(v) = &transfers[*i].buffer
@@ -377,15 +391,24 @@ impl RecordGroup {
                 for (x, &k) in row[start..start + ks.len()].iter_mut().zip(ks) {
                     *x = v[k];
                 }
-                return Ok(());
+                return;
             }
             for (&p, &(i, k)) in self.places.iter().zip(shared) {
                 if let Buffer::Real(v) = &transfers[i].buffer {
                     row[p] = v[k];
                 }
             }
-            return Ok(());
         }
+    }
+
+    /// [`RecordGroup::read`] by a get of its own, out of the way of the shared reads.
+    #[inline(never)]
+    fn read_own(
+        &mut self,
+        instances: &mut [Slave],
+        row: &mut [f64],
+        strings: &mut [String],
+    ) -> Result<(), FmiError> {
         let inst = &mut instances[self.component];
         if let (Some(start), Buffer::Real(_)) = (self.direct, &self.buffer) {
             let end = start + self.vrs.len();

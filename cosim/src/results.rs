@@ -1033,6 +1033,7 @@ impl RowSink for CsvWriter {
         self.row_with_strings(values, &[])
     }
 
+    #[inline]
     fn row_with_strings(&mut self, values: &[f64], strings: &[String]) -> io::Result<()> {
         if values.len() != self.width {
             return Err(io::Error::other(format!(
