@@ -483,3 +483,31 @@ fn a_stored_archive_inside_another_is_read_in_place() {
         b"other"
     );
 }
+
+/// A stored component spelt otherwise in its archive (`./resources/X.fmu`) is not looked up
+/// again by another name: it is copied out, as a compressed one is.
+#[test]
+fn a_stored_archive_under_a_name_spelt_otherwise_is_copied_out() {
+    use std::io::Write;
+    let scratch = Scratch::new();
+    let options = options(&scratch);
+    let mut out = std::io::Cursor::new(Vec::new());
+    let mut zip = zip::ZipWriter::new(&mut out);
+    let stored = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Stored)
+        .last_modified_time(zip::DateTime::default());
+    zip.start_file("./resources/Odd.fmu", stored).unwrap();
+    zip.write_all(&stored_zip(&[("a.txt".to_owned(), b"a".to_vec())]))
+        .unwrap();
+    zip.finish().unwrap();
+    let outer = scratch.path().join("Odd.ssp");
+    fs::write(&outer, out.into_inner()).unwrap();
+    let ssp =
+        archive::extract_selected(&outer, &options, archive::Selection::LeavingStoredFmus).unwrap();
+    assert!(
+        ssp.left_in_archive().is_empty(),
+        "{:?}",
+        ssp.left_in_archive()
+    );
+    assert!(ssp.path().join("resources/Odd.fmu").is_file());
+}

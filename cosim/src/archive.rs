@@ -291,6 +291,9 @@ impl Selection<'_> {
             && p.relative
                 .extension()
                 .is_some_and(|e| e.eq_ignore_ascii_case("fmu"))
+            // Found again by that name ([`extract_entry`]): not one spelt otherwise in the
+            // archive (`./resources/X.fmu`), which is copied out as before.
+            && p.relative.to_str() == Some(p.name.as_str())
     }
 }
 
