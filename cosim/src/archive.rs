@@ -400,6 +400,12 @@ impl Window {
     fn metadata(&self) -> io::Result<fs::Metadata> {
         self.file.metadata()
     }
+
+    /// A second reader of the same bytes (its own position; the file is shared, and read
+    /// with `pread`, so neither moves the other).
+    fn reopen(&self) -> io::Result<Window> {
+        Ok(Window::new(self.file.try_clone()?, self.start, self.len))
+    }
 }
 
 impl Read for Window {
@@ -483,6 +489,7 @@ fn extract_source(
     }
     let mut file = source.open()?;
     let stamp_before = file.metadata().ok().map(|m| index::Stamp::of(&m));
+    let second = file.reopen();
     // The zip reader parses the whole central directory into memory first (10^6 entries:
     // 592 MB), so the declared count is read from the end record and refused before that.
     let declared = declared_entries(&mut file).map_err(|e| match e {
@@ -519,13 +526,12 @@ fn extract_source(
     // replaces the first; different tools would then disagree on the archive's content.
     // Walk the central directory ourselves to see every name.
     let directory_start = zip.central_directory_start();
-    let listing = source.open().map_err(|_| ()).and_then(|mut f| {
+    let listing = second.and_then(|mut f| {
         central_directory_names(
             &mut f,
             directory_start,
             options.max_entries.saturating_add(1),
         )
-        .map_err(|_| ())
     });
     if let Ok(names) = listing {
         if names.len() > options.max_entries {

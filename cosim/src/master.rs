@@ -739,12 +739,10 @@ impl Master {
     fn apply_inputs(&mut self, t: f64, after_event: bool) -> Result<(), FmiError> {
         // Tested before the clone: an Arc's clone and drop are two locked instructions,
         // at every step of a run without an input file.
-        if self.input.is_none() {
-            return Ok(());
-        }
-        let Some(input) = self.input.clone() else {
+        let Some(input) = &self.input else {
             return Ok(());
         };
+        let input = Arc::clone(input);
         for (c, column) in input.columns().iter().enumerate() {
             let v = input.value(c, t, after_event);
             let inst = &mut self.instances[column.target.component];

@@ -519,29 +519,35 @@ pub(crate) fn current_cpu() -> Option<usize> {
     None
 }
 
+/// This thread's CPU set, and that set without `cpu` when `cpu` is in it and others are.
+#[cfg(target_os = "linux")]
+fn cpus_without(cpu: usize) -> Option<(libc::cpu_set_t, libc::cpu_set_t)> {
+    let size = std::mem::size_of::<libc::cpu_set_t>();
+    // SAFETY: an all-zero cpu_set_t is the empty set.
+    let mut allowed: libc::cpu_set_t = unsafe { std::mem::zeroed() };
+    // SAFETY: `allowed` is a valid out-parameter of `size` bytes; 0 is this thread.
+    if unsafe { libc::sched_getaffinity(0, size, &mut allowed) } != 0
+        || cpu >= libc::CPU_SETSIZE as usize
+    {
+        return None;
+    }
+    // SAFETY: `cpu` is below CPU_SETSIZE; `allowed` is a valid set.
+    if !unsafe { libc::CPU_ISSET(cpu, &allowed) && libc::CPU_COUNT(&allowed) >= 2 } {
+        return None;
+    }
+    let mut elsewhere = allowed;
+    // SAFETY: `cpu` is below CPU_SETSIZE; `elsewhere` is a valid set.
+    unsafe { libc::CPU_CLR(cpu, &mut elsewhere) };
+    Some((allowed, elsewhere))
+}
+
 /// Moves the calling thread to another CPU than `cpu` when it may run on one, and leaves
 /// it free to run anywhere it could before: the first call returns once the thread runs
 /// elsewhere, the second only widens its set again ([`spawn_beside`] for why).
 pub(crate) fn move_off_cpu(cpu: usize) {
     #[cfg(target_os = "linux")]
-    {
+    if let Some((allowed, elsewhere)) = cpus_without(cpu) {
         let size = std::mem::size_of::<libc::cpu_set_t>();
-        // SAFETY: an all-zero cpu_set_t is the empty set.
-        let mut allowed: libc::cpu_set_t = unsafe { std::mem::zeroed() };
-        // SAFETY: `allowed` is a valid out-parameter of `size` bytes; 0 is this thread.
-        if unsafe { libc::sched_getaffinity(0, size, &mut allowed) } != 0
-            || cpu >= libc::CPU_SETSIZE as usize
-        {
-            return;
-        }
-        // SAFETY: `cpu` is below CPU_SETSIZE; `allowed` is a valid set.
-        let usable = unsafe { libc::CPU_ISSET(cpu, &allowed) && libc::CPU_COUNT(&allowed) >= 2 };
-        if !usable {
-            return;
-        }
-        let mut elsewhere = allowed;
-        // SAFETY: `cpu` is below CPU_SETSIZE; `elsewhere` is a valid set.
-        unsafe { libc::CPU_CLR(cpu, &mut elsewhere) };
         // SAFETY: valid sets of `size` bytes for this thread.
         unsafe {
             if libc::sched_setaffinity(0, size, &elsewhere) == 0 {
@@ -571,32 +577,10 @@ where
     #[cfg(target_os = "linux")]
     {
         use std::os::unix::thread::JoinHandleExt;
-        let size = std::mem::size_of::<libc::cpu_set_t>();
-        // SAFETY: an all-zero cpu_set_t is the empty set.
-        let mut allowed: libc::cpu_set_t = unsafe { std::mem::zeroed() };
-        // SAFETY: `allowed` is a valid out-parameter of `size` bytes; 0 is this thread;
-        // sched_getcpu takes nothing and returns -1 on failure.
-        let (got, cpu) = unsafe {
-            (
-                libc::sched_getaffinity(0, size, &mut allowed) == 0,
-                libc::sched_getcpu(),
-            )
-        };
-        let elsewhere = usize::try_from(cpu).ok().and_then(|cpu| {
-            // SAFETY: `cpu` is checked below CPU_SETSIZE; `allowed` is a valid set.
-            let usable = got
-                && cpu < libc::CPU_SETSIZE as usize
-                && unsafe { libc::CPU_ISSET(cpu, &allowed) && libc::CPU_COUNT(&allowed) >= 2 };
-            usable.then(|| {
-                let mut set = allowed;
-                // SAFETY: `cpu` is below CPU_SETSIZE; `set` is a valid set.
-                unsafe { libc::CPU_CLR(cpu, &mut set) };
-                set
-            })
-        });
-        let Some(elsewhere) = elsewhere else {
+        let Some((allowed, elsewhere)) = current_cpu().and_then(cpus_without) else {
             return builder.spawn(f);
         };
+        let size = std::mem::size_of::<libc::cpu_set_t>();
         // The new thread widens its set again only once it was narrowed (or not at all).
         let (placed, wait) = std::sync::mpsc::channel::<()>();
         let handle = builder.spawn(move || {

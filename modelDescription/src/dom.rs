@@ -10,6 +10,7 @@ use crate::Error;
 use quick_xml::Reader;
 use quick_xml::events::attributes::AttrError;
 use quick_xml::events::{BytesStart, Event};
+use std::borrow::Cow;
 
 /// How deep elements may nest.
 pub const MAX_DEPTH: usize = 256;
@@ -125,8 +126,9 @@ pub fn parse_with(
         config.expand_empty_elements = false;
         config.trim_text(false);
     }
-    // Open elements with their raw qualified names (slices of `xml`), for matching end tags.
-    let mut stack: Vec<(&[u8], Element)> = Vec::new();
+    // Open elements with their raw qualified names, for matching end tags: slices of `xml`
+    // (quick-xml's `&str` reader lends them), copied only if one is not.
+    let mut stack: Vec<(Cow<'_, [u8]>, Element)> = Vec::new();
     let mut root: Option<Element> = None;
     let mut cursor = 0;
 
@@ -152,10 +154,11 @@ pub fn parse_with(
                     ));
                 }
                 let element = element(xml, &lines, &mut cursor, &reader, &start, line)?;
-                // quick-xml's `&str` reader lends slices of the input: the name is one.
-                let qname = offset_in(xml, start.name().as_ref()).map_or(&[][..], |o| {
-                    &xml.as_bytes()[o..o + start.name().as_ref().len()]
-                });
+                let name = start.name();
+                let qname = match offset_in(xml, name.as_ref()) {
+                    Some(o) => Cow::Borrowed(&xml.as_bytes()[o..o + name.as_ref().len()]),
+                    None => Cow::Owned(name.as_ref().to_vec()),
+                };
                 stack.push((qname, element));
             }
             Event::Empty(start) => {
@@ -174,19 +177,19 @@ pub fn parse_with(
                             format!("end tag </{}> without a matching start tag", close()),
                         ));
                     }
-                    Some((qname, element)) if qname == end.name().as_ref() => {
+                    Some((qname, element)) if *qname == *end.name().as_ref() => {
                         attach(&mut stack, &mut root, element, streamed, &mut take)?;
                     }
                     Some((qname, element)) => {
                         // If the end tag closes an ancestor, this element was left open;
                         // otherwise the end tag itself is the stray one.
                         let close = close();
-                        if !stack.iter().any(|(q, _)| *q == end.name().as_ref()) {
+                        if !stack.iter().any(|(q, _)| **q == *end.name().as_ref()) {
                             return Err(Error::at(
                                 line,
                                 format!(
                                     "end tag </{close}> does not match the open element <{}> (line {})",
-                                    String::from_utf8_lossy(qname),
+                                    String::from_utf8_lossy(&qname),
                                     element.line
                                 ),
                             ));
@@ -195,7 +198,7 @@ pub fn parse_with(
                             element.line,
                             format!(
                                 "element <{}> is not closed: found </{close}> on line {line} instead",
-                                String::from_utf8_lossy(qname)
+                                String::from_utf8_lossy(&qname)
                             ),
                         ));
                     }
@@ -243,7 +246,7 @@ pub fn parse_with(
 /// Puts a complete element into its parent, or hands it to `take` if its ancestors are one
 /// of the `streamed` paths.
 fn attach(
-    stack: &mut [(&[u8], Element)],
+    stack: &mut [(Cow<'_, [u8]>, Element)],
     root: &mut Option<Element>,
     element: Element,
     streamed: &[&[&str]],
